@@ -1,0 +1,47 @@
+# The two entry points of the README: `make demo` (the main job) and `make test`.
+# Everything installs from nothing into .venv; only Python >= 3.11 and a Rust toolchain are assumed.
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.deps-stamp
+
+.PHONY: test demo develop lint rust-test py-test fuzz bench clean
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+
+$(STAMP): pyproject.toml | $(PY)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q "maturin>=1.7,<2" "pytest>=8" "hypothesis>=6.100" "ruff>=0.6" "mypy>=1.10" "faudes>=2.34"
+	touch $(STAMP)
+
+# Build the extension once, in release (the benchmarks and the differential tests need speed).
+develop: $(STAMP)
+	$(VENV)/bin/maturin develop --release --quiet
+
+lint: $(STAMP)
+	cargo fmt --all --check
+	cargo clippy --workspace --all-targets --release -- -D warnings
+	$(VENV)/bin/ruff check python tests bench
+	$(VENV)/bin/ruff format --check python tests bench
+	$(VENV)/bin/mypy
+
+rust-test:
+	cargo test --workspace --release
+
+py-test: develop
+	$(VENV)/bin/pytest -q
+
+test: lint rust-test py-test
+
+demo: develop
+	$(PY) -m tdlkit.demo
+
+fuzz: develop
+	TDLKIT_FUZZ_EXAMPLES=20000 $(VENV)/bin/pytest -q tests/test_faudes_oracle.py
+
+bench: develop
+	$(PY) bench/bench_automata.py --write docs/benchmarks.md
+
+clean:
+	rm -rf $(VENV) target

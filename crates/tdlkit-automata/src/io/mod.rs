@@ -1,0 +1,1 @@
+//! Reading and writing generators: JSON (the tdlkit format), libFAUDES `.gen`, Graphviz DOT.

@@ -1,0 +1,47 @@
+//! # tdlkit-automata: the engine every TDL task compiles into
+//!
+//! Finite-state generators (`../shared/SPEC.md` §1) and the operations of discrete-event
+//! systems and supervisory control theory on them. The pipeline of tdlkit is
+//! `source → tokens → AST → automaton → executor → world`; this crate is the automaton
+//! stage and knows nothing of the stages above it.
+//!
+//! * [`Automaton`]: dense `u32` states, an interned [`Alphabet`] with TDL metadata, one
+//!   initial state, CSR transitions (8 bytes each), marked set and statuses.
+//! * [`product`]: synchronous product (libFAUDES `Parallel`), n-ary, on the fly.
+//! * [`accessible`], [`coaccessible`], [`trim`], [`determinize`], [`minimize`],
+//!   [`project`], [`inverse_project`]: the usual constructions.
+//! * [`language_equal`], [`language_included`], [`is_nonblocking`],
+//!   [`is_controllable`]: decisions; [`supcon`]: synthesis.
+//! * [`shortest_trace`], [`deadlock_witness`], [`blocking_witness`],
+//!   [`controllability_violation`]: witnesses for every negative verdict.
+//! * [`io`]: JSON, libFAUDES `.gen`, Graphviz DOT.
+//!
+//! Every operation that can blow up takes a [`Config`] with a state limit and fails with
+//! [`ErrorKind::TooManyStates`] instead of exhausting memory.
+#![deny(missing_docs)]
+
+mod automaton;
+mod det;
+mod error;
+mod event;
+pub mod io;
+mod language;
+mod minimize;
+mod product;
+mod reach;
+mod supcon;
+
+pub use automaton::{Automaton, AutomatonBuilder, Edge, Reverse, StateId, Status};
+pub use det::{
+    determinize, determinize_with, epsilon_closures, inverse_project, project, project_with,
+};
+pub use error::{Error, ErrorKind};
+pub use event::{Alphabet, EventId, EventInfo, Scope};
+pub use language::{language_equal, language_included};
+pub use minimize::minimize;
+pub use product::{product, product_with, Config};
+pub use reach::{
+    accessible, accessible_set, blocking_witness, coaccessible, coaccessible_set, deadlock_witness,
+    deadlocks, is_nonblocking, is_trim, restrict, shortest_trace, trim,
+};
+pub use supcon::{controllability_violation, is_controllable, supcon, supcon_with};

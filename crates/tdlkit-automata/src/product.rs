@@ -1,0 +1,393 @@
+//! The synchronous product (libFAUDES `Parallel` semantics), binary and n-ary.
+//!
+//! Events in the alphabets of several components synchronise: they occur only when every
+//! component that has them in its alphabet can take them, and move all of those together.
+//! Any other event, and ε, moves its component alone. The product is built on the fly from
+//! the initial tuple, so only the accessible part is ever stored.
+//!
+//! State tuples are bit-packed into `u64` words (a component with `n` states takes
+//! `⌈log₂ n⌉` bits; fields never straddle a word) and interned in a SwissTable that stores
+//! only the `u32` state id, so a tuple state costs `8·W + 4` bytes plus the table's slack,
+//! with `W` words per tuple (one for every benchmark family here).
+//!
+//! Statuses of a tuple: marked iff every component is marked; `success` iff every component
+//! is in `success`; `failure` iff every component is final and one failed; `bound` iff any
+//! component is in `bound`. (TDL operators that need other rules build their own products.)
+//!
+//! # Complexity
+//! `O((n + m) · (k + W))` time for `n` product states, `m` product transitions and `k`
+//! components, plus `O(log d)` per synchronised lookup (`d` the out-degree of a partner).
+
+use hashbrown::HashTable;
+use rustc_hash::FxHasher;
+use std::hash::Hasher;
+
+use crate::automaton::{flag, from_sorted_rows, Automaton, Edge, StateId};
+use crate::error::{Error, ErrorKind};
+use crate::event::{Alphabet, EventId};
+
+/// Limits for operations that can blow up.
+#[derive(Clone, Copy, Debug)]
+pub struct Config {
+    /// The most states a product, determinisation or supervisor may have.
+    pub max_states: usize,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            max_states: 200_000_000,
+        }
+    }
+}
+
+/// The synchronous product of `components` with the default [`Config`].
+///
+/// # Errors
+/// An event with conflicting controllability in two components, or more states than the
+/// limit ([`ErrorKind::TooManyStates`]).
+pub fn product(components: &[&Automaton]) -> Result<Automaton, Error> {
+    product_with(components, &Config::default())
+}
+
+/// The synchronous product of `components` under `config`.
+///
+/// # Errors
+/// As [`product`].
+///
+/// # Example
+/// ```
+/// use tdlkit_automata::{Alphabet, AutomatonBuilder, EventInfo, Status, product};
+/// fn line(events: &[&str]) -> tdlkit_automata::Automaton {
+///     let mut alphabet = Alphabet::new();
+///     let ids: Vec<_> = events.iter().map(|e| alphabet.insert(EventInfo::new(*e)).unwrap()).collect();
+///     let mut b = AutomatonBuilder::new(alphabet);
+///     let first = b.add_states(ids.len() + 1);
+///     b.set_initial(first);
+///     for (i, e) in ids.iter().enumerate() {
+///         b.add_transition(tdlkit_automata::StateId(i as u32), *e, tdlkit_automata::StateId(i as u32 + 1));
+///     }
+///     b.set_status(tdlkit_automata::StateId(ids.len() as u32), Status::Success);
+///     b.build().unwrap()
+/// }
+/// // a and b interleave; "sync" needs both.
+/// let p = product(&[&line(&["a", "sync"]), &line(&["b", "sync"])]).unwrap();
+/// assert_eq!(p.num_states(), 5);
+/// ```
+pub fn product_with(components: &[&Automaton], config: &Config) -> Result<Automaton, Error> {
+    Ok(explore(components, config, None)?.automaton)
+}
+
+/// Per-component bit field inside the packed tuple.
+#[derive(Clone, Copy, Debug)]
+struct Field {
+    word: usize,
+    shift: u32,
+    mask: u64,
+}
+
+/// How tuples are packed.
+#[derive(Clone, Debug)]
+pub(crate) struct Layout {
+    fields: Vec<Field>,
+    words: usize,
+}
+
+impl Layout {
+    fn new(sizes: &[usize]) -> Layout {
+        let mut fields = Vec::with_capacity(sizes.len());
+        let (mut word, mut used) = (0usize, 0u32);
+        for &n in sizes {
+            let bits = (usize::BITS - n.saturating_sub(1).leading_zeros()).max(1);
+            if used + bits > 64 {
+                word += 1;
+                used = 0;
+            }
+            let mask = if bits == 64 {
+                u64::MAX
+            } else {
+                (1u64 << bits) - 1
+            };
+            fields.push(Field {
+                word,
+                shift: used,
+                mask,
+            });
+            used += bits;
+        }
+        Layout {
+            fields,
+            words: word + 1,
+        }
+    }
+
+    #[inline]
+    fn get(&self, key: &[u64], i: usize) -> u32 {
+        let f = self.fields[i];
+        ((key[f.word] >> f.shift) & f.mask) as u32
+    }
+
+    #[inline]
+    fn set(&self, key: &mut [u64], i: usize, v: u32) {
+        let f = self.fields[i];
+        key[f.word] = (key[f.word] & !(f.mask << f.shift)) | ((v as u64) << f.shift);
+    }
+}
+
+/// The product plus the packed tuples of its states, for callers that need the components.
+pub(crate) struct Explored {
+    pub automaton: Automaton,
+    pub layout: Layout,
+    pub keys: Vec<u64>,
+}
+
+impl Explored {
+    /// The state of component `i` in product state `s`.
+    pub fn component(&self, s: StateId, i: usize) -> StateId {
+        let w = self.layout.words;
+        StateId(
+            self.layout
+                .get(&self.keys[s.index() * w..(s.index() + 1) * w], i),
+        )
+    }
+}
+
+#[inline]
+fn hash_words(words: &[u64]) -> u64 {
+    let mut h = FxHasher::default();
+    for &w in words {
+        h.write_u64(w);
+    }
+    h.finish()
+}
+
+/// Merges the components' alphabets by name.
+pub(crate) fn merge_alphabets(components: &[&Automaton]) -> Result<Alphabet, Error> {
+    let mut alphabet = Alphabet::new();
+    for c in components {
+        for (_, info) in c.alphabet().iter() {
+            alphabet.merge(info)?;
+        }
+    }
+    Ok(alphabet)
+}
+
+/// Builds the accessible product. `flags_of`, when given, computes a product state's flags
+/// from its components' states instead of the default rule.
+pub(crate) fn explore(
+    components: &[&Automaton],
+    config: &Config,
+    flags_of: Option<&dyn Fn(&[u32]) -> u8>,
+) -> Result<Explored, Error> {
+    let k = components.len();
+    let alphabet = merge_alphabets(components)?;
+    let ne = alphabet.len();
+    let sizes: Vec<usize> = components.iter().map(|c| c.num_states()).collect();
+    let layout = Layout::new(&sizes);
+    let w = layout.words;
+
+    if k == 0 || components.iter().any(|c| c.initial().is_none()) {
+        return Ok(Explored {
+            automaton: Automaton::empty(alphabet),
+            layout,
+            keys: Vec::new(),
+        });
+    }
+
+    // Global event -> (local id per component, or NONE); participants per event.
+    const NONE: u32 = u32::MAX;
+    let mut local = vec![NONE; ne * k];
+    let mut global: Vec<Vec<EventId>> = Vec::with_capacity(k);
+    let mut participants: Vec<Vec<u32>> = vec![Vec::new(); ne];
+    for (i, c) in components.iter().enumerate() {
+        let mut g = Vec::with_capacity(c.alphabet().len());
+        for (lid, info) in c.alphabet().iter() {
+            let gid = alphabet.id(&info.name).expect("merged");
+            local[gid.index() * k + i] = lid.0;
+            participants[gid.index()].push(i as u32);
+            g.push(gid);
+        }
+        global.push(g);
+    }
+
+    let mut keys: Vec<u64> = Vec::with_capacity(w * 1024);
+    let mut table: HashTable<u32> = HashTable::new();
+    let mut init = vec![0u64; w];
+    for (i, c) in components.iter().enumerate() {
+        layout.set(&mut init, i, c.initial().unwrap().0);
+    }
+    keys.extend_from_slice(&init);
+    table.insert_unique(hash_words(&init), 0, |_| unreachable!());
+
+    let mut offsets: Vec<u32> = vec![0];
+    let mut edges: Vec<Edge> = Vec::new();
+    let mut flags: Vec<u8> = Vec::new();
+    let mut cur = vec![0u32; k];
+    let mut key = vec![0u64; w];
+    let mut next = vec![0u64; w];
+    let mut row: Vec<Edge> = Vec::new();
+    let mut partner_targets: Vec<&[Edge]> = Vec::with_capacity(k);
+    let mut odometer: Vec<usize> = Vec::with_capacity(k);
+    let mut count: usize = 1;
+
+    // Interns the tuple in `key`, returning its id.
+    macro_rules! intern {
+        ($key:expr) => {{
+            let h = hash_words($key);
+            let found = table.find(h, |&id| {
+                let o = id as usize * w;
+                keys[o..o + w] == *$key
+            });
+            match found {
+                Some(&id) => id,
+                None => {
+                    if count >= config.max_states {
+                        return Err(Error::new(ErrorKind::TooManyStates {
+                            limit: config.max_states as u64,
+                            operation: "product",
+                        }));
+                    }
+                    let id = count as u32;
+                    keys.extend_from_slice($key);
+                    let keys_ref = &keys;
+                    table.insert_unique(h, id, |&other| {
+                        let o = other as usize * w;
+                        hash_words(&keys_ref[o..o + w])
+                    });
+                    count += 1;
+                    id
+                }
+            }
+        }};
+    }
+
+    let mut s = 0usize;
+    while s < count {
+        key.copy_from_slice(&keys[s * w..(s + 1) * w]);
+        for (i, c) in cur.iter_mut().enumerate() {
+            *c = layout.get(&key, i);
+        }
+        flags.push(match flags_of {
+            Some(f) => f(&cur),
+            None => default_flags(components, &cur),
+        });
+        row.clear();
+        for i in 0..k {
+            let comp = components[i];
+            let my_edges = comp.edges(StateId(cur[i]));
+            let mut idx = 0;
+            while idx < my_edges.len() {
+                let e = my_edges[idx];
+                if e.event.is_epsilon() {
+                    next.copy_from_slice(&key);
+                    layout.set(&mut next, i, e.target.0);
+                    let id = intern!(&next);
+                    row.push(Edge {
+                        event: EventId::EPSILON,
+                        target: StateId(id),
+                    });
+                    idx += 1;
+                    continue;
+                }
+                let g = global[i][e.event.index()];
+                let parts = &participants[g.index()];
+                // The run of this component's edges under the same event.
+                let run_end = idx + my_edges[idx..].partition_point(|x| x.event == e.event);
+                if parts.len() == 1 {
+                    for x in &my_edges[idx..run_end] {
+                        next.copy_from_slice(&key);
+                        layout.set(&mut next, i, x.target.0);
+                        let id = intern!(&next);
+                        row.push(Edge {
+                            event: g,
+                            target: StateId(id),
+                        });
+                    }
+                } else if parts[0] as usize == i {
+                    // The first participant leads: gather every partner's targets.
+                    partner_targets.clear();
+                    partner_targets.push(&my_edges[idx..run_end]);
+                    let mut blocked = false;
+                    for &j in &parts[1..] {
+                        let j = j as usize;
+                        let lid = EventId(local[g.index() * k + j]);
+                        let t = components[j].successors(StateId(cur[j]), lid);
+                        if t.is_empty() {
+                            blocked = true;
+                            break;
+                        }
+                        partner_targets.push(t);
+                    }
+                    if !blocked {
+                        odometer.clear();
+                        odometer.resize(parts.len(), 0);
+                        'combos: loop {
+                            next.copy_from_slice(&key);
+                            for (p, &j) in parts.iter().enumerate() {
+                                layout.set(
+                                    &mut next,
+                                    j as usize,
+                                    partner_targets[p][odometer[p]].target.0,
+                                );
+                            }
+                            let id = intern!(&next);
+                            row.push(Edge {
+                                event: g,
+                                target: StateId(id),
+                            });
+                            let mut p = 0;
+                            loop {
+                                if p == parts.len() {
+                                    break 'combos;
+                                }
+                                odometer[p] += 1;
+                                if odometer[p] < partner_targets[p].len() {
+                                    break;
+                                }
+                                odometer[p] = 0;
+                                p += 1;
+                            }
+                        }
+                    }
+                }
+                idx = run_end;
+            }
+        }
+        row.sort_unstable();
+        row.dedup();
+        edges.extend_from_slice(&row);
+        if edges.len() > u32::MAX as usize {
+            return Err(Error::new(ErrorKind::TooManyTransitions));
+        }
+        offsets.push(edges.len() as u32);
+        s += 1;
+    }
+    let automaton = from_sorted_rows(alphabet, Some(StateId(0)), offsets, edges, flags);
+    Ok(Explored {
+        automaton,
+        layout,
+        keys,
+    })
+}
+
+fn default_flags(components: &[&Automaton], cur: &[u32]) -> u8 {
+    let (mut all_marked, mut all_success, mut all_final, mut any_failure, mut any_bound) =
+        (true, true, true, false, false);
+    for (c, &q) in components.iter().zip(cur) {
+        let f = c.raw_flags()[q as usize];
+        all_marked &= f & flag::MARKED != 0;
+        all_success &= f & flag::SUCCESS != 0;
+        all_final &= f & (flag::SUCCESS | flag::FAILURE) != 0;
+        any_failure |= f & flag::FAILURE != 0;
+        any_bound |= f & flag::BOUND != 0;
+    }
+    let mut out = if all_marked { flag::MARKED } else { 0 };
+    if any_bound {
+        out |= flag::BOUND;
+    } else if all_success {
+        out |= flag::SUCCESS;
+    } else if all_final && any_failure {
+        out |= flag::FAILURE;
+    }
+    out
+}

@@ -1,0 +1,233 @@
+//! Supervisory control (Ramadge–Wonham): the supremal controllable nonblocking sublanguage
+//! (`supcon`, libFAUDES `SupConNB` semantics), controllability checks and their witnesses.
+//!
+//! `supcon(G, K)` explores the product `H = G × K` (events of `G` outside `K`'s alphabet
+//! are not restricted by `K`), then removes, to a fixpoint:
+//! * states where `G` can do an uncontrollable event that `K` forbids, and states that
+//!   reach a removed state by an uncontrollable event (worklist over the reverse index:
+//!   every state and edge is visited once over the whole run);
+//! * states that can no longer reach a marked state (a backward search over the
+//!   survivors, repeated only while it removes something).
+//!
+//! The result keeps `G`'s alphabet and statuses; a state is marked iff both `G` and `K`
+//! mark it. Nondeterministic inputs are determinised first.
+//!
+//! # Complexity
+//! `O(r · (n + m))` for `n` states and `m` transitions of `H`, where `r` counts the
+//! rounds in which the coaccessibility search removed states (the uncontrollable
+//! propagation is incremental and linear overall). `r` is 1 or 2 on every model measured in
+//! `bench/`; it is bounded by `n` in theory, as for every known algorithm for this problem.
+
+use std::borrow::Cow;
+
+use crate::automaton::{flag, Automaton, StateId};
+use crate::det::ensure_deterministic;
+use crate::error::{Error, ErrorKind};
+use crate::event::{Alphabet, EventId};
+use crate::product::{explore, Config, Explored};
+use crate::reach::{restrict, shortest_trace};
+
+/// `spec` relabelled with `plant`'s event metadata, or an error naming the events of
+/// `spec` that `plant` lacks.
+fn align_spec<'a>(plant: &Automaton, spec: &'a Automaton) -> Result<Cow<'a, Automaton>, Error> {
+    let missing: Vec<String> = spec
+        .alphabet()
+        .iter()
+        .filter(|(_, info)| plant.alphabet().id(&info.name).is_none())
+        .map(|(_, info)| info.name.clone())
+        .collect();
+    if !missing.is_empty() {
+        return Err(Error::new(ErrorKind::SpecAlphabet { events: missing }));
+    }
+    let same = spec.alphabet().iter().all(|(_, info)| {
+        plant
+            .alphabet()
+            .info(plant.alphabet().id(&info.name).unwrap())
+            .controllable
+            == info.controllable
+    });
+    if same {
+        return Ok(Cow::Borrowed(spec));
+    }
+    let mut alphabet = Alphabet::new();
+    for (_, info) in spec.alphabet().iter() {
+        let p = plant
+            .alphabet()
+            .info(plant.alphabet().id(&info.name).unwrap());
+        alphabet.insert(p.clone())?;
+    }
+    Ok(Cow::Owned(spec.clone().with_alphabet(alphabet)))
+}
+
+/// The product `plant × spec` with the plant's statuses and joint marking.
+fn plant_spec_product(
+    plant: &Automaton,
+    spec: &Automaton,
+    config: &Config,
+) -> Result<Explored, Error> {
+    let pf = plant.raw_flags();
+    let sf = spec.raw_flags();
+    let flags_of = |cur: &[u32]| -> u8 {
+        let (g, k) = (pf[cur[0] as usize], sf[cur[1] as usize]);
+        let marked = g & k & flag::MARKED;
+        marked | (g & flag::STATUS)
+    };
+    explore(&[plant, spec], config, Some(&flags_of))
+}
+
+/// Plant-enabled uncontrollable events that the specification (or supervisor) disables in
+/// product state `s`: the first such event, if any.
+fn disabled_uncontrollable(
+    h: &Explored,
+    plant: &Automaton,
+    spec: &Automaton,
+    s: StateId,
+) -> Option<EventId> {
+    let g = h.component(s, 0);
+    let k = h.component(s, 1);
+    let pa = plant.alphabet();
+    let mut last = EventId::EPSILON;
+    for e in plant.edges(g) {
+        if e.event == last || e.event.is_epsilon() || pa.is_controllable(e.event) {
+            continue;
+        }
+        last = e.event;
+        if let Some(lid) = spec.alphabet().id(&pa.info(e.event).name) {
+            if spec.successors(k, lid).is_empty() {
+                return Some(e.event);
+            }
+        }
+    }
+    None
+}
+
+/// The supremal controllable nonblocking sublanguage of `spec` with respect to `plant`, as a
+/// trim generator (empty if none exists).
+///
+/// # Errors
+/// `spec` uses events `plant` lacks ([`ErrorKind::SpecAlphabet`]), or the product exceeds
+/// the state limit.
+pub fn supcon_with(
+    plant: &Automaton,
+    spec: &Automaton,
+    config: &Config,
+) -> Result<Automaton, Error> {
+    let plant = ensure_deterministic(plant, config)?;
+    let spec = ensure_deterministic(spec, config)?;
+    let spec = align_spec(&plant, &spec)?.into_owned();
+    let h = plant_spec_product(&plant, &spec, config)?;
+    let a = &h.automaton;
+    let n = a.num_states();
+    if n == 0 {
+        return Ok(Automaton::empty(plant.alphabet().clone()));
+    }
+    let rev = a.reverse();
+    let alphabet = a.alphabet();
+    let mut alive = vec![true; n];
+    let mut work: Vec<StateId> = Vec::new();
+    for s in 0..n {
+        let s = StateId(s as u32);
+        if disabled_uncontrollable(&h, &plant, &spec, s).is_some() {
+            alive[s.index()] = false;
+            work.push(s);
+        }
+    }
+    let mut co = vec![false; n];
+    let mut stack: Vec<StateId> = Vec::new();
+    loop {
+        // Uncontrollable back-propagation: whoever can be pushed into a removed state by an
+        // uncontrollable event must go too.
+        while let Some(s) = work.pop() {
+            for e in rev.edges(s) {
+                let p = e.target;
+                if alive[p.index()] && !alphabet.is_controllable(e.event) {
+                    alive[p.index()] = false;
+                    work.push(p);
+                }
+            }
+        }
+        // Coaccessibility among the survivors.
+        co.iter_mut().for_each(|c| *c = false);
+        for s in 0..n {
+            if alive[s] && a.is_marked(StateId(s as u32)) {
+                co[s] = true;
+                stack.push(StateId(s as u32));
+            }
+        }
+        while let Some(s) = stack.pop() {
+            for e in rev.edges(s) {
+                let p = e.target.index();
+                if alive[p] && !co[p] {
+                    co[p] = true;
+                    stack.push(e.target);
+                }
+            }
+        }
+        for s in 0..n {
+            if alive[s] && !co[s] {
+                alive[s] = false;
+                work.push(StateId(s as u32));
+            }
+        }
+        if work.is_empty() {
+            break;
+        }
+    }
+    // Survivors reachable from the initial state through survivors.
+    let mut keep = vec![false; n];
+    if alive[0] {
+        keep[0] = true;
+        stack.push(StateId(0));
+        while let Some(s) = stack.pop() {
+            for e in a.edges(s) {
+                let t = e.target.index();
+                if alive[t] && !keep[t] {
+                    keep[t] = true;
+                    stack.push(e.target);
+                }
+            }
+        }
+    }
+    Ok(restrict(a, &keep))
+}
+
+/// [`supcon_with`] under the default [`Config`].
+///
+/// # Errors
+/// As [`supcon_with`].
+pub fn supcon(plant: &Automaton, spec: &Automaton) -> Result<Automaton, Error> {
+    supcon_with(plant, spec, &Config::default())
+}
+
+/// A shortest trace of `plant ∩ sup` after which `plant` can do an uncontrollable event that
+/// `sup` disables, with that event (ids in `plant`'s alphabet); `None` if `sup` is
+/// controllable with respect to `plant`.
+///
+/// # Errors
+/// `sup` uses events `plant` lacks, or the product exceeds the state limit.
+pub fn controllability_violation(
+    plant: &Automaton,
+    sup: &Automaton,
+) -> Result<Option<(Vec<EventId>, EventId)>, Error> {
+    let config = Config::default();
+    let plant = ensure_deterministic(plant, &config)?;
+    let sup = ensure_deterministic(sup, &config)?;
+    let sup = align_spec(&plant, &sup)?.into_owned();
+    let h = plant_spec_product(&plant, &sup, &config)?;
+    let found = shortest_trace(&h.automaton, |s| {
+        disabled_uncontrollable(&h, &plant, &sup, s).is_some()
+    });
+    Ok(found.map(|(s, trace)| {
+        let ev = disabled_uncontrollable(&h, &plant, &sup, s).unwrap();
+        // The product's alphabet is the plant's (the supervisor's events are a subset).
+        (trace, ev)
+    }))
+}
+
+/// Whether `sup` is controllable with respect to `plant`.
+///
+/// # Errors
+/// As [`controllability_violation`].
+pub fn is_controllable(plant: &Automaton, sup: &Automaton) -> Result<bool, Error> {
+    Ok(controllability_violation(plant, sup)?.is_none())
+}
