@@ -1,0 +1,13 @@
+//! The Task Description Language (TDL) front end.
+//!
+//! The pipeline is `source → tokens → AST → checked program → automaton`:
+//!
+//! - [`span`]: byte spans, file ids and the source map;
+//! - [`diag`]: renderer-independent diagnostics, rendered as rustc-like text or JSON.
+#![deny(missing_docs)]
+
+pub mod diag;
+pub mod span;
+
+pub use diag::{Diagnostic, Label, RenderOptions, Severity};
+pub use span::{FileId, SourceMap, Span, Spanned};
