@@ -6,9 +6,11 @@
 //! the initial tuple, so only the accessible part is ever stored.
 //!
 //! State tuples are bit-packed into `u64` words (a component with `n` states takes
-//! `⌈log₂ n⌉` bits; fields never straddle a word) and interned in a SwissTable that stores
-//! only the `u32` state id, so a tuple state costs `8·W + 4` bytes plus the table's slack,
-//! with `W` words per tuple (one for every benchmark family here).
+//! `⌈log₂ n⌉` bits; fields never straddle a word) and interned in an open-addressing table that stores
+//! the tuple next to its `u32` id (load ≤ ½), so a tuple state costs about `2·(8·W + 8)`
+//! bytes in the table plus `8·W` in the state list, with `W` words per tuple (one for every
+//! benchmark family here). Successor tuples of a state are prefetched as a batch before they
+//! are looked up, which hides most of the memory latency that dominates large products.
 //!
 //! Statuses of a tuple: marked iff every component is marked; `success` iff every component
 //! is in `success`; `failure` iff every component is final and one failed; `bound` iff any
@@ -17,10 +19,6 @@
 //! # Complexity
 //! `O((n + m) · (k + W))` time for `n` product states, `m` product transitions and `k`
 //! components, plus `O(log d)` per synchronised lookup (`d` the out-degree of a partner).
-
-use hashbrown::HashTable;
-use rustc_hash::FxHasher;
-use std::hash::Hasher;
 
 use crate::automaton::{flag, from_sorted_rows, Automaton, Edge, StateId};
 use crate::error::{Error, ErrorKind};
@@ -152,15 +150,6 @@ impl Explored {
     }
 }
 
-#[inline]
-fn hash_words(words: &[u64]) -> u64 {
-    let mut h = FxHasher::default();
-    for &w in words {
-        h.write_u64(w);
-    }
-    h.finish()
-}
-
 /// Merges the components' alphabets by name.
 pub(crate) fn merge_alphabets(components: &[&Automaton]) -> Result<Alphabet, Error> {
     let mut alphabet = Alphabet::new();
@@ -172,9 +161,146 @@ pub(crate) fn merge_alphabets(components: &[&Automaton]) -> Result<Alphabet, Err
     Ok(alphabet)
 }
 
+/// Tuples of at most `W` words stored inline next to their id in an open-addressing table
+/// with linear probing (load ≤ 1/2): a lookup is one cache line, and the slot can be
+/// prefetched before it is needed, which hides the memory latency that dominates products.
+struct Inline<const W: usize> {
+    slots: Vec<Slot<W>>,
+    mask: usize,
+    shift: u32,
+    len: usize,
+}
+
+#[derive(Clone, Copy)]
+struct Slot<const W: usize> {
+    key: [u64; W],
+    id: u32,
+}
+
+const EMPTY: u32 = u32::MAX;
+
+impl<const W: usize> Inline<W> {
+    #[inline]
+    fn slot_of(&self, key: &[u64; W]) -> usize {
+        let mut h: u64 = 0;
+        for &w in key {
+            h = (h.rotate_left(23) ^ w).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        }
+        (h >> self.shift) as usize
+    }
+
+    fn grow(&mut self) {
+        let cap = self.slots.len() * 2;
+        let old = std::mem::replace(
+            &mut self.slots,
+            vec![
+                Slot {
+                    key: [0; W],
+                    id: EMPTY
+                };
+                cap
+            ],
+        );
+        self.mask = cap - 1;
+        self.shift = 64 - cap.trailing_zeros();
+        for slot in old.into_iter().filter(|s| s.id != EMPTY) {
+            let mut i = self.slot_of(&slot.key);
+            while self.slots[i].id != EMPTY {
+                i = (i + 1) & self.mask;
+            }
+            self.slots[i] = slot;
+        }
+    }
+
+    fn with_capacity(capacity: usize) -> Self {
+        let cap = (capacity * 2).next_power_of_two().max(16);
+        Inline {
+            slots: vec![
+                Slot {
+                    key: [0; W],
+                    id: EMPTY
+                };
+                cap
+            ],
+            mask: cap - 1,
+            shift: 64 - cap.trailing_zeros(),
+            len: 0,
+        }
+    }
+
+    /// Returns `(id, true)` for a tuple seen first, `(existing id, false)` otherwise.
+    #[inline]
+    fn intern(&mut self, key: &[u64; W], fresh: u32) -> (u32, bool) {
+        let arr = *key;
+        let mut i = self.slot_of(&arr);
+        loop {
+            let slot = &self.slots[i];
+            if slot.id == EMPTY {
+                break;
+            }
+            if slot.key == arr {
+                return (slot.id, false);
+            }
+            i = (i + 1) & self.mask;
+        }
+        self.slots[i] = Slot {
+            key: arr,
+            id: fresh,
+        };
+        self.len += 1;
+        if self.len * 2 > self.slots.len() {
+            self.grow();
+        }
+        (fresh, true)
+    }
+
+    /// A hint that `key` will be interned soon.
+    #[inline]
+    fn prefetch(&self, key: &[u64; W]) {
+        let i = self.slot_of(key);
+        prefetch_read(&self.slots[i]);
+    }
+}
+
+#[inline(always)]
+fn prefetch_read<T>(p: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: prefetching is a hint; the pointer comes from a live reference.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch(p as *const T as *const i8, std::arch::x86_64::_MM_HINT_T0);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
+
 /// Builds the accessible product. `flags_of`, when given, computes a product state's flags
 /// from its components' states instead of the default rule.
 pub(crate) fn explore(
+    components: &[&Automaton],
+    config: &Config,
+    flags_of: Option<&dyn Fn(&[u32]) -> u8>,
+) -> Result<Explored, Error> {
+    let sizes: Vec<usize> = components.iter().map(|c| c.num_states()).collect();
+    match Layout::new(&sizes).words {
+        1 => explore_with::<1>(components, config, flags_of),
+        2 => explore_with::<2>(components, config, flags_of),
+        3 | 4 => explore_with::<4>(components, config, flags_of),
+        5..=8 => explore_with::<8>(components, config, flags_of),
+        9..=16 => explore_with::<16>(components, config, flags_of),
+        17..=32 => explore_with::<32>(components, config, flags_of),
+        33..=64 => explore_with::<64>(components, config, flags_of),
+        words => Err(Error::new(ErrorKind::TooManyStates {
+            limit: 64 * 64,
+            operation: if words > 0 {
+                "product (tuple wider than 4096 bits)"
+            } else {
+                "product"
+            },
+        })),
+    }
+}
+
+fn explore_with<const W: usize>(
     components: &[&Automaton],
     config: &Config,
     flags_of: Option<&dyn Fn(&[u32]) -> u8>,
@@ -194,7 +320,7 @@ pub(crate) fn explore(
         });
     }
 
-    // Global event -> (local id per component, or NONE); participants per event.
+    // Global event -> local id per component (or NONE); participants of each event.
     const NONE: u32 = u32::MAX;
     let mut local = vec![NONE; ne * k];
     let mut global: Vec<Vec<EventId>> = Vec::with_capacity(k);
@@ -211,59 +337,57 @@ pub(crate) fn explore(
     }
 
     let mut keys: Vec<u64> = Vec::with_capacity(w * 1024);
-    let mut table: HashTable<u32> = HashTable::new();
-    let mut init = vec![0u64; w];
+    let mut interner = Inline::<W>::with_capacity(1024);
+    let mut init = [0u64; W];
     for (i, c) in components.iter().enumerate() {
         layout.set(&mut init, i, c.initial().unwrap().0);
     }
-    keys.extend_from_slice(&init);
-    table.insert_unique(hash_words(&init), 0, |_| unreachable!());
+    interner.intern(&init, 0);
+    keys.extend_from_slice(&init[..w]);
 
     let mut offsets: Vec<u32> = vec![0];
     let mut edges: Vec<Edge> = Vec::new();
     let mut flags: Vec<u8> = Vec::new();
     let mut cur = vec![0u32; k];
-    let mut key = vec![0u64; w];
-    let mut next = vec![0u64; w];
+    let mut key = [0u64; W];
+    let mut next: [u64; W];
     let mut row: Vec<Edge> = Vec::new();
     let mut partner_targets: Vec<&[Edge]> = Vec::with_capacity(k);
     let mut odometer: Vec<usize> = Vec::with_capacity(k);
     let mut count: usize = 1;
 
-    // Interns the tuple in `key`, returning its id.
+    // Successor tuples of the state being expanded, interned as a batch after prefetching
+    // their slots: the lookups then overlap instead of waiting for memory one by one.
+    let mut pending_keys: Vec<[u64; W]> = Vec::new();
+    let mut pending_events: Vec<EventId> = Vec::new();
+    macro_rules! emit {
+        ($event:expr) => {{
+            pending_keys.push(next);
+            pending_events.push($event);
+        }};
+    }
+
+    // Interns the tuple `$key`, returning its id.
     macro_rules! intern {
         ($key:expr) => {{
-            let h = hash_words($key);
-            let found = table.find(h, |&id| {
-                let o = id as usize * w;
-                keys[o..o + w] == *$key
-            });
-            match found {
-                Some(&id) => id,
-                None => {
-                    if count >= config.max_states {
-                        return Err(Error::new(ErrorKind::TooManyStates {
-                            limit: config.max_states as u64,
-                            operation: "product",
-                        }));
-                    }
-                    let id = count as u32;
-                    keys.extend_from_slice($key);
-                    let keys_ref = &keys;
-                    table.insert_unique(h, id, |&other| {
-                        let o = other as usize * w;
-                        hash_words(&keys_ref[o..o + w])
-                    });
-                    count += 1;
-                    id
+            let (id, fresh) = interner.intern($key, count as u32);
+            if fresh {
+                if count >= config.max_states {
+                    return Err(Error::new(ErrorKind::TooManyStates {
+                        limit: config.max_states as u64,
+                        operation: "product",
+                    }));
                 }
+                keys.extend_from_slice(&$key[..w]);
+                count += 1;
             }
+            id
         }};
     }
 
     let mut s = 0usize;
     while s < count {
-        key.copy_from_slice(&keys[s * w..(s + 1) * w]);
+        key[..w].copy_from_slice(&keys[s * w..(s + 1) * w]);
         for (i, c) in cur.iter_mut().enumerate() {
             *c = layout.get(&key, i);
         }
@@ -279,13 +403,9 @@ pub(crate) fn explore(
             while idx < my_edges.len() {
                 let e = my_edges[idx];
                 if e.event.is_epsilon() {
-                    next.copy_from_slice(&key);
+                    next = key;
                     layout.set(&mut next, i, e.target.0);
-                    let id = intern!(&next);
-                    row.push(Edge {
-                        event: EventId::EPSILON,
-                        target: StateId(id),
-                    });
+                    emit!(EventId::EPSILON);
                     idx += 1;
                     continue;
                 }
@@ -295,13 +415,9 @@ pub(crate) fn explore(
                 let run_end = idx + my_edges[idx..].partition_point(|x| x.event == e.event);
                 if parts.len() == 1 {
                     for x in &my_edges[idx..run_end] {
-                        next.copy_from_slice(&key);
+                        next = key;
                         layout.set(&mut next, i, x.target.0);
-                        let id = intern!(&next);
-                        row.push(Edge {
-                            event: g,
-                            target: StateId(id),
-                        });
+                        emit!(g);
                     }
                 } else if parts[0] as usize == i {
                     // The first participant leads: gather every partner's targets.
@@ -322,19 +438,12 @@ pub(crate) fn explore(
                         odometer.clear();
                         odometer.resize(parts.len(), 0);
                         'combos: loop {
-                            next.copy_from_slice(&key);
+                            next = key;
                             for (p, &j) in parts.iter().enumerate() {
-                                layout.set(
-                                    &mut next,
-                                    j as usize,
-                                    partner_targets[p][odometer[p]].target.0,
-                                );
+                                let t = partner_targets[p][odometer[p]].target.0;
+                                layout.set(&mut next, j as usize, t);
                             }
-                            let id = intern!(&next);
-                            row.push(Edge {
-                                event: g,
-                                target: StateId(id),
-                            });
+                            emit!(g);
                             let mut p = 0;
                             loop {
                                 if p == parts.len() {
@@ -353,6 +462,18 @@ pub(crate) fn explore(
                 idx = run_end;
             }
         }
+        for key in &pending_keys {
+            interner.prefetch(key);
+        }
+        for (j, &event) in pending_events.iter().enumerate() {
+            let id = intern!(&pending_keys[j]);
+            row.push(Edge {
+                event,
+                target: StateId(id),
+            });
+        }
+        pending_keys.clear();
+        pending_events.clear();
         row.sort_unstable();
         row.dedup();
         edges.extend_from_slice(&row);
