@@ -7,7 +7,9 @@
 #![deny(missing_docs)]
 
 pub mod diag;
+pub mod lexer;
 pub mod span;
+pub mod token;
 
 pub use diag::{Diagnostic, Label, RenderOptions, Severity};
 pub use span::{FileId, SourceMap, Span, Spanned};
