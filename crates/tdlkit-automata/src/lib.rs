@@ -37,8 +37,11 @@ pub use det::{
 };
 pub use error::{Error, ErrorKind};
 pub use event::{Alphabet, EventId, EventInfo, Scope};
-pub use language::{language_equal, language_included};
-pub use minimize::minimize;
+pub use language::{
+    generated_language_equal, generated_language_included, language_counterexample, language_equal,
+    language_included,
+};
+pub use minimize::{minimize, minimize_with};
 pub use product::{product, product_with, Config};
 pub use reach::{
     accessible, accessible_set, blocking_witness, coaccessible, coaccessible_set, deadlock_witness,
