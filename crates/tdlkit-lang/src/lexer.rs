@@ -288,10 +288,7 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
                     }
                     c if is_ident_start(c) => {
                         i += clen;
-                        loop {
-                            let Some(c) = src[i..].chars().next() else {
-                                break;
-                            };
+                        while let Some(c) = src[i..].chars().next() {
                             if is_ident_continue(c) {
                                 i += c.len_utf8();
                             } else if c == '-' {
