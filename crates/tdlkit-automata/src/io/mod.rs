@@ -1,1 +1,15 @@
 //! Reading and writing generators: JSON (the tdlkit format), libFAUDES `.gen`, Graphviz DOT.
+//!
+//! Every reader returns an [`Error`](crate::Error) of kind
+//! [`ErrorKind::Parse`](crate::ErrorKind::Parse) naming the line (`.gen`) or the field
+//! (JSON) that is wrong; none of them panics on any input. Readers take text, not paths:
+//! callers that read a file attach its name with [`Error::with_file`](crate::Error::with_file).
+//!
+//! * [`to_json`] / [`from_json`]: lossless (metadata, statuses, ε, state names).
+//! * [`to_gen`] / [`from_gen`]: libFAUDES `Generator` and `System` files; keeps names,
+//!   controllability and marking, drops TDL metadata and statuses, cannot hold ε.
+//! * [`to_dot`]: a drawing, write-only.
+
+mod json;
+
+pub use json::{from_json, from_json_with, to_json};
