@@ -6,8 +6,10 @@
 //! - [`diag`]: renderer-independent diagnostics, rendered as rustc-like text or JSON.
 #![deny(missing_docs)]
 
+pub mod ast;
 pub mod diag;
 pub mod lexer;
+pub mod parser;
 pub mod span;
 pub mod token;
 
