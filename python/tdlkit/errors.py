@@ -1,0 +1,61 @@
+"""The exceptions tdlkit raises.
+
+Every error the engine reports arrives as one of these classes, raised from a single
+translation point in the extension module. Each carries structured fields (``path``,
+``line``, ``field``) besides its message, so callers can point at the bad input without
+parsing text.
+"""
+
+from __future__ import annotations
+
+
+class TdlkitError(Exception):
+    """Base class of every tdlkit error.
+
+    Attributes:
+        message: the human-readable text (also ``str(exc)``).
+        path: the file the bad input came from, if any.
+        line: the 1-based line in that file, if known.
+        field: the field or construct concerned (``transitions[3][1]``), if known.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        path: str | None = None,
+        line: int | None = None,
+        field: str | None = None,
+    ) -> None:
+        super().__init__(message)
+        self.message = message
+        self.path = path
+        self.line = line
+        self.field = field
+
+
+class AutomatonFormatError(TdlkitError, ValueError):
+    """Malformed automaton input: bad JSON or ``.gen`` text, ids out of range, two initial
+    states."""
+
+
+class AlphabetError(TdlkitError, ValueError):
+    """Events that cannot be combined: conflicting controllability, a specification event the
+    plant lacks."""
+
+
+class StateLimitError(TdlkitError):
+    """A construction would exceed the configured state limit (``max_states``)."""
+
+
+class TdlkitIOError(TdlkitError, OSError):
+    """A file could not be read or written."""
+
+
+__all__ = [
+    "AlphabetError",
+    "AutomatonFormatError",
+    "StateLimitError",
+    "TdlkitError",
+    "TdlkitIOError",
+]
