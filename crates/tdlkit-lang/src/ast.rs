@@ -293,11 +293,28 @@ impl Arg {
     pub fn to_source(&self) -> String {
         match &self.kind {
             ArgKind::Number(n) => n.clone(),
-            ArgKind::Str(s) => format!("{s:?}"),
+            ArgKind::Str(s) => quote(s),
             ArgKind::Point(cs) => format!("({})", cs.join(", ")),
             ArgKind::Ident(i) => i.clone(),
         }
     }
+}
+
+/// `s` as a TDL string literal (the escapes the lexer reads: `\"`, `\\`, `\n`, `\t`).
+pub fn quote(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            '\t' => out.push_str("\\t"),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
 }
 
 impl Expr {

@@ -8,10 +8,12 @@
 
 pub mod ast;
 pub mod diag;
+pub mod fmt;
 pub mod lexer;
 pub mod parser;
 pub mod span;
 pub mod token;
+pub mod tree;
 
 pub use diag::{Diagnostic, Label, RenderOptions, Severity};
 pub use span::{FileId, SourceMap, Span, Spanned};
