@@ -30,6 +30,8 @@ mod minimize;
 mod product;
 mod reach;
 mod supcon;
+#[cfg(test)]
+mod tests;
 
 pub use automaton::{Automaton, AutomatonBuilder, Edge, Reverse, StateId, Status};
 pub use det::{
