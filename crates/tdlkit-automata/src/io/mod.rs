@@ -10,6 +10,10 @@
 //!   controllability and marking, drops TDL metadata and statuses, cannot hold ε.
 //! * [`to_dot`]: a drawing, write-only.
 
+mod dot;
+mod faudes;
 mod json;
 
+pub use dot::to_dot;
+pub use faudes::{from_gen, to_gen};
 pub use json::{from_json, from_json_with, to_json};
