@@ -161,6 +161,44 @@ pub(crate) fn merge_alphabets(components: &[&Automaton]) -> Result<Alphabet, Err
     Ok(alphabet)
 }
 
+/// Interns tuples, given both as packed words and as their mixed-radix index
+/// `Σ qᵢ·strideᵢ`; each table uses the form it needs.
+trait Interner<const W: usize> {
+    /// Returns `(id, true)` for a tuple seen first, `(existing id, false)` otherwise.
+    fn intern(&mut self, key: &[u64; W], index: u64, fresh: u32) -> (u32, bool);
+    /// A hint that the tuple will be interned soon.
+    fn prefetch(&self, key: &[u64; W], index: u64);
+}
+
+/// A direct-address table over the whole tuple space (`u32` per possible tuple, 0 for
+/// unseen): used when that space is small enough, it needs no hashing, no probing and a
+/// quarter of the memory of the hash table, so lookups stay in cache far longer. The
+/// zeroed allocation is lazily mapped by the OS, so untouched parts cost nothing.
+struct Direct {
+    slots: Vec<u32>,
+}
+
+/// The largest tuple space addressed directly (512 MiB of `u32`).
+const DIRECT_LIMIT: u64 = 1 << 27;
+
+impl<const W: usize> Interner<W> for Direct {
+    #[inline]
+    fn intern(&mut self, _key: &[u64; W], index: u64, fresh: u32) -> (u32, bool) {
+        let slot = &mut self.slots[index as usize];
+        if *slot == 0 {
+            *slot = fresh + 1;
+            (fresh, true)
+        } else {
+            (*slot - 1, false)
+        }
+    }
+
+    #[inline]
+    fn prefetch(&self, _key: &[u64; W], index: u64) {
+        prefetch_read(&self.slots[index as usize]);
+    }
+}
+
 /// Tuples of at most `W` words stored inline next to their id in an open-addressing table
 /// with linear probing (load ≤ 1/2): a lookup is one cache line, and the slot can be
 /// prefetched before it is needed, which hides the memory latency that dominates products.
@@ -227,10 +265,11 @@ impl<const W: usize> Inline<W> {
             len: 0,
         }
     }
+}
 
-    /// Returns `(id, true)` for a tuple seen first, `(existing id, false)` otherwise.
+impl<const W: usize> Interner<W> for Inline<W> {
     #[inline]
-    fn intern(&mut self, key: &[u64; W], fresh: u32) -> (u32, bool) {
+    fn intern(&mut self, key: &[u64; W], _index: u64, fresh: u32) -> (u32, bool) {
         let arr = *key;
         let mut i = self.slot_of(&arr);
         loop {
@@ -254,9 +293,8 @@ impl<const W: usize> Inline<W> {
         (fresh, true)
     }
 
-    /// A hint that `key` will be interned soon.
     #[inline]
-    fn prefetch(&self, key: &[u64; W]) {
+    fn prefetch(&self, key: &[u64; W], _index: u64) {
         let i = self.slot_of(key);
         prefetch_read(&self.slots[i]);
     }
@@ -305,6 +343,26 @@ fn explore_with<const W: usize>(
     config: &Config,
     flags_of: Option<&dyn Fn(&[u32]) -> u8>,
 ) -> Result<Explored, Error> {
+    let mut space: u64 = 1;
+    for c in components {
+        space = space.saturating_mul(c.num_states().max(1) as u64);
+    }
+    if space <= DIRECT_LIMIT {
+        let interner = Direct {
+            slots: vec![0u32; space as usize],
+        };
+        explore_in::<W, Direct>(components, config, flags_of, interner)
+    } else {
+        explore_in::<W, Inline<W>>(components, config, flags_of, Inline::with_capacity(1024))
+    }
+}
+
+fn explore_in<const W: usize, I: Interner<W>>(
+    components: &[&Automaton],
+    config: &Config,
+    flags_of: Option<&dyn Fn(&[u32]) -> u8>,
+    mut interner: I,
+) -> Result<Explored, Error> {
     let k = components.len();
     let alphabet = merge_alphabets(components)?;
     let ne = alphabet.len();
@@ -337,12 +395,22 @@ fn explore_with<const W: usize>(
     }
 
     let mut keys: Vec<u64> = Vec::with_capacity(w * 1024);
-    let mut interner = Inline::<W>::with_capacity(1024);
-    let mut init = [0u64; W];
+    // Mixed-radix strides: a tuple's index in the full tuple space (wrapping when the space
+    // exceeds 2⁶⁴, where only the hash table, which ignores it, is used).
+    let mut stride = vec![0u64; k];
+    let mut acc: u64 = 1;
     for (i, c) in components.iter().enumerate() {
-        layout.set(&mut init, i, c.initial().unwrap().0);
+        stride[i] = acc;
+        acc = acc.wrapping_mul(c.num_states().max(1) as u64);
     }
-    interner.intern(&init, 0);
+    let mut init = [0u64; W];
+    let mut init_index: u64 = 0;
+    for (i, c) in components.iter().enumerate() {
+        let q = c.initial().unwrap().0;
+        layout.set(&mut init, i, q);
+        init_index = init_index.wrapping_add(q as u64 * stride[i]);
+    }
+    interner.intern(&init, init_index, 0);
     keys.extend_from_slice(&init[..w]);
 
     let mut offsets: Vec<u32> = vec![0];
@@ -359,18 +427,32 @@ fn explore_with<const W: usize>(
     // Successor tuples of the state being expanded, interned as a batch after prefetching
     // their slots: the lookups then overlap instead of waiting for memory one by one.
     let mut pending_keys: Vec<[u64; W]> = Vec::new();
+    let mut pending_index: Vec<u64> = Vec::new();
     let mut pending_events: Vec<EventId> = Vec::new();
+    let mut cur_index: u64;
+    let mut next_index: u64;
     macro_rules! emit {
         ($event:expr) => {{
             pending_keys.push(next);
+            pending_index.push(next_index);
             pending_events.push($event);
+        }};
+    }
+    // Moves component `$i` of `next` to state `$t`, keeping its index in step.
+    macro_rules! set {
+        ($i:expr, $t:expr) => {{
+            let (i, t) = ($i, $t);
+            layout.set(&mut next, i, t);
+            next_index = next_index
+                .wrapping_add((t as u64).wrapping_mul(stride[i]))
+                .wrapping_sub((cur[i] as u64).wrapping_mul(stride[i]));
         }};
     }
 
     // Interns the tuple `$key`, returning its id.
     macro_rules! intern {
-        ($key:expr) => {{
-            let (id, fresh) = interner.intern($key, count as u32);
+        ($key:expr, $index:expr) => {{
+            let (id, fresh) = interner.intern($key, $index, count as u32);
             if fresh {
                 if count >= config.max_states {
                     return Err(Error::new(ErrorKind::TooManyStates {
@@ -388,8 +470,10 @@ fn explore_with<const W: usize>(
     let mut s = 0usize;
     while s < count {
         key[..w].copy_from_slice(&keys[s * w..(s + 1) * w]);
+        cur_index = 0;
         for (i, c) in cur.iter_mut().enumerate() {
             *c = layout.get(&key, i);
+            cur_index = cur_index.wrapping_add((*c as u64).wrapping_mul(stride[i]));
         }
         flags.push(match flags_of {
             Some(f) => f(&cur),
@@ -404,7 +488,8 @@ fn explore_with<const W: usize>(
                 let e = my_edges[idx];
                 if e.event.is_epsilon() {
                     next = key;
-                    layout.set(&mut next, i, e.target.0);
+                    next_index = cur_index;
+                    set!(i, e.target.0);
                     emit!(EventId::EPSILON);
                     idx += 1;
                     continue;
@@ -416,7 +501,8 @@ fn explore_with<const W: usize>(
                 if parts.len() == 1 {
                     for x in &my_edges[idx..run_end] {
                         next = key;
-                        layout.set(&mut next, i, x.target.0);
+                        next_index = cur_index;
+                        set!(i, x.target.0);
                         emit!(g);
                     }
                 } else if parts[0] as usize == i {
@@ -439,9 +525,9 @@ fn explore_with<const W: usize>(
                         odometer.resize(parts.len(), 0);
                         'combos: loop {
                             next = key;
+                            next_index = cur_index;
                             for (p, &j) in parts.iter().enumerate() {
-                                let t = partner_targets[p][odometer[p]].target.0;
-                                layout.set(&mut next, j as usize, t);
+                                set!(j as usize, partner_targets[p][odometer[p]].target.0);
                             }
                             emit!(g);
                             let mut p = 0;
@@ -462,17 +548,18 @@ fn explore_with<const W: usize>(
                 idx = run_end;
             }
         }
-        for key in &pending_keys {
-            interner.prefetch(key);
+        for (key, &index) in pending_keys.iter().zip(&pending_index) {
+            interner.prefetch(key, index);
         }
         for (j, &event) in pending_events.iter().enumerate() {
-            let id = intern!(&pending_keys[j]);
+            let id = intern!(&pending_keys[j], pending_index[j]);
             row.push(Edge {
                 event,
                 target: StateId(id),
             });
         }
         pending_keys.clear();
+        pending_index.clear();
         pending_events.clear();
         row.sort_unstable();
         row.dedup();

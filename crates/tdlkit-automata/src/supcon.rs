@@ -75,24 +75,40 @@ fn plant_spec_product(
     explore(&[plant, spec], config, Some(&flags_of))
 }
 
-/// Plant-enabled uncontrollable events that the specification (or supervisor) disables in
-/// product state `s`: the first such event, if any.
+/// For each plant event: the spec's id of it when it is uncontrollable and in the spec's
+/// alphabet (the only events a spec can wrongly disable), else `None`.
+fn guarded_events(plant: &Automaton, spec: &Automaton) -> Vec<Option<EventId>> {
+    plant
+        .alphabet()
+        .iter()
+        .map(|(_, info)| {
+            if info.controllable {
+                None
+            } else {
+                spec.alphabet().id(&info.name)
+            }
+        })
+        .collect()
+}
+
+/// The first plant-enabled uncontrollable event that the specification (or supervisor)
+/// disables in product state `s`, if any.
 fn disabled_uncontrollable(
     h: &Explored,
     plant: &Automaton,
     spec: &Automaton,
+    guarded: &[Option<EventId>],
     s: StateId,
 ) -> Option<EventId> {
     let g = h.component(s, 0);
     let k = h.component(s, 1);
-    let pa = plant.alphabet();
     let mut last = EventId::EPSILON;
     for e in plant.edges(g) {
-        if e.event == last || e.event.is_epsilon() || pa.is_controllable(e.event) {
+        if e.event == last || e.event.is_epsilon() {
             continue;
         }
         last = e.event;
-        if let Some(lid) = spec.alphabet().id(&pa.info(e.event).name) {
+        if let Some(lid) = guarded[e.event.index()] {
             if spec.successors(k, lid).is_empty() {
                 return Some(e.event);
             }
@@ -123,11 +139,12 @@ pub fn supcon_with(
     }
     let rev = a.reverse();
     let alphabet = a.alphabet();
+    let guarded = guarded_events(&plant, &spec);
     let mut alive = vec![true; n];
     let mut work: Vec<StateId> = Vec::new();
     for s in 0..n {
         let s = StateId(s as u32);
-        if disabled_uncontrollable(&h, &plant, &spec, s).is_some() {
+        if disabled_uncontrollable(&h, &plant, &spec, &guarded, s).is_some() {
             alive[s.index()] = false;
             work.push(s);
         }
@@ -214,11 +231,12 @@ pub fn controllability_violation(
     let sup = ensure_deterministic(sup, &config)?;
     let sup = align_spec(&plant, &sup)?.into_owned();
     let h = plant_spec_product(&plant, &sup, &config)?;
+    let guarded = guarded_events(&plant, &sup);
     let found = shortest_trace(&h.automaton, |s| {
-        disabled_uncontrollable(&h, &plant, &sup, s).is_some()
+        disabled_uncontrollable(&h, &plant, &sup, &guarded, s).is_some()
     });
     Ok(found.map(|(s, trace)| {
-        let ev = disabled_uncontrollable(&h, &plant, &sup, s).unwrap();
+        let ev = disabled_uncontrollable(&h, &plant, &sup, &guarded, s).unwrap();
         // The product's alphabet is the plant's (the supervisor's events are a subset).
         (trace, ev)
     }))
