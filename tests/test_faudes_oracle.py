@@ -339,8 +339,9 @@ def test_is_controllable(pc: tuple[Dict, Dict]) -> None:
 @ORACLE
 @given(st.data())
 def test_language_equal(data: st.DataObject) -> None:
-    """A.language_equal agrees with faudes.LanguageEquality (marked languages), on pairs that
-    are equal by construction about half of the time."""
+    """A.language_equal agrees with faudes.LanguageEquality on marked languages and, with
+    ``generated=True``, on generated languages, for pairs that are equal by construction
+    about half of the time."""
     d = data.draw(gs.generators(epsilon=True))
     kind = data.draw(st.sampled_from(["deterministic", "minimal", "mutated", "random"]))
     if kind == "deterministic":
@@ -358,8 +359,10 @@ def test_language_equal(data: st.DataObject) -> None:
         other = data.draw(gs.generators(alphabet=fb.event_names(d), epsilon=True))
     other = _with_alphabet(other, d)
     expected = fb.marked_equal(fa(d), fa(other))
-    note(f"{kind}: faudes says {expected}; other={other}")
+    expected_gen = fb.generated_equal(fa(d), fa(other))
+    note(f"{kind}: faudes says marked {expected}, generated {expected_gen}; other={other}")
     assert A.language_equal(tk(d), tk(other)) == expected
+    assert A.language_equal(tk(d), tk(other), generated=True) == expected_gen
 
 
 # --------------------------------------------------------------------------- .gen files
