@@ -224,7 +224,9 @@ def machine_info() -> dict[str, str]:
 
 
 def _fmt_s(x: float | None) -> str:
-    return "—" if x is None else f"{x:.3f}"
+    if x is None:
+        return "—"
+    return f"{x:.4f}" if x < 1 else f"{x:.2f}"
 
 
 def table(rows: list[Row]) -> str:
@@ -293,7 +295,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
 
     if args.quick:
-        tl_sizes, dp_sizes, tl_sup, big = [4, 5, 6], [5, 6], [5], []
+        tl_sizes, dp_sizes, tl_sup, big = [4, 5, 6], [5, 6], [5], [7]
     else:
         tl_sizes, dp_sizes, tl_sup, big = [6, 7, 8], [8, 10], [8], [9, 10]
     if args.no_big:
