@@ -7,10 +7,13 @@
 #![deny(missing_docs)]
 
 pub mod ast;
+pub mod compile;
 pub mod diag;
 pub mod fmt;
 pub mod lexer;
 pub mod parser;
+pub mod prelude;
+pub mod program;
 pub mod span;
 pub mod token;
 pub mod tree;

@@ -1,0 +1,1116 @@
+//! The compiler: a checked task to a supervisor automaton (SPEC §1–2).
+//!
+//! Last stage of the front end: `Program → **automaton**`. The task is first expanded into
+//! a tree of [`Node`]s (task uses inlined, agent subscripts resolved, every leaf given its
+//! instance name), then each node is compiled bottom-up into a small mutable generator
+//! ([`Gen`]: adjacency lists, statuses, per-state provenance), and the root generator is
+//! converted once into a [`tdlkit_automata::Automaton`].
+//!
+//! # Instance naming
+//!
+//! Leaves are numbered per process in left-to-right order of the expanded task:
+//! `GoTo1`, `GoTo2`, `Detect1`. A leaf inside the right operand of a bounded `::` is
+//! compiled once per slot `j ∈ 1..=k`, as instance `GoTo1[j]` (nested copies append more
+//! slots: `GoTo1[2][1]`). Event names:
+//!
+//! | scope  | name                | e.g.               |
+//! |--------|---------------------|--------------------|
+//! | local  | `<instance>.<event>`| `GoTo1.at_goal`, `GoTo1[2].start` |
+//! | shared | `<agent>.<event>`   | `A.obst`, `self.obst` |
+//! | global | `<event>`           | `obst`             |
+//!
+//! A leaf without subscript runs on the task's agent (`self` unless the task itself is
+//! used as `T_A`, or [`CompileOptions::default_agent`] says otherwise).
+//!
+//! # Operators
+//!
+//! `;`, `:`, `;;` are disjoint unions with ε-edges; `||` and `#` are on-the-fly products
+//! over reachable pairs with the withdrawal and disabling rules of SPEC §2; `::` is an
+//! on-the-fly product of `R` and `k` slot copies of `S`, with the bound state. Terminal
+//! states of a product are merged into one state per status.
+//!
+//! # Complexity
+//! Linear in the size of the result for `;`, `:`, `;;`; products cost
+//! `O(|reachable tuples| · fan-out)`; everything is bounded by
+//! [`CompileOptions::max_states`] (error `E0020` beyond it).
+
+use std::collections::HashMap;
+
+use rustc_hash::FxHashMap;
+use serde::Serialize;
+use tdlkit_automata::{
+    Alphabet, Automaton, AutomatonBuilder, EventId, EventInfo, Scope, StateId, Status,
+};
+
+use crate::ast::{ArgKind, BinOp, BindOp, Expr, ExprKind};
+use crate::diag::{codes, Diagnostic};
+use crate::program::{Program, Resolved};
+use crate::span::{FileId, Span};
+
+/// The ε label inside [`Gen`].
+const EPS: u32 = u32::MAX;
+/// An empty `::` slot.
+const EMPTY: u32 = u32::MAX;
+/// Deepest nesting of task uses inlined into one another.
+pub const MAX_TASK_DEPTH: usize = 64;
+
+/// Options of [`compile`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CompileOptions {
+    /// The bound `k` on live copies of `S` in `R :: S` (default 3).
+    pub copies: u32,
+    /// The agent of leaves without a subscript (default `self`).
+    pub default_agent: String,
+    /// Minimise the result (status-preserving, via the engine). Provenance is then
+    /// unavailable, because minimisation merges states.
+    pub minimize: bool,
+    /// The most states any intermediate generator may have (default 2 000 000).
+    pub max_states: usize,
+}
+
+impl Default for CompileOptions {
+    fn default() -> Self {
+        CompileOptions {
+            copies: 3,
+            default_agent: "self".into(),
+            minimize: false,
+            max_states: 2_000_000,
+        }
+    }
+}
+
+/// One instance of an elementary process in the compiled task.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Instance {
+    /// The instance name, e.g. `GoTo1` or `GoTo1[2]`.
+    pub name: String,
+    /// The process it instantiates.
+    pub process: String,
+    /// The agent it runs on.
+    pub agent: String,
+    /// The innermost `::` slot it belongs to, if any.
+    pub copy: Option<u32>,
+    /// The file of the leaf.
+    #[serde(skip)]
+    pub file: FileId,
+    /// The leaf's span in that file.
+    pub span: Span,
+    /// The leaf's arguments in source form (task parameters substituted).
+    pub args: Vec<String>,
+    /// The variables it binds (`<v>`).
+    pub binds: Vec<String>,
+    /// The local state names of the process, indexed by [`Active::state`].
+    pub states: Vec<String>,
+}
+
+/// An instance that is live in a compiled state, and its local state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+pub struct Active {
+    /// Index into [`Compiled::instances`].
+    pub instance: u32,
+    /// The instance's local state (index into [`Instance::states`]).
+    pub state: u32,
+}
+
+/// The result of compiling a task.
+#[derive(Clone, Debug)]
+pub struct Compiled {
+    /// The task's name.
+    pub task: String,
+    /// The supervisor automaton.
+    pub automaton: Automaton,
+    /// Every instance, in order of creation.
+    pub instances: Vec<Instance>,
+    provenance: Option<Provenance>,
+}
+
+impl Compiled {
+    /// The instances live in state `s` with their local states (an instance is live from
+    /// the moment its leaf is entered until it reaches a final state or is interrupted).
+    /// `None` if the automaton was minimised or `s` is out of range.
+    pub fn active(&self, s: StateId) -> Option<&[Active]> {
+        self.provenance.as_ref()?.get(s.index()).map(|b| &b[..])
+    }
+
+    /// Whether per-state provenance is available (not after minimisation).
+    pub fn has_provenance(&self) -> bool {
+        self.provenance.is_some()
+    }
+
+    /// A readable name for state `s`: `GoTo1:moving, Detect1:watching`, or its status.
+    pub fn describe_state(&self, s: StateId) -> String {
+        if let Some(st) = self.automaton.status(s) {
+            return st.as_str().to_owned();
+        }
+        match self.active(s) {
+            Some(a) if !a.is_empty() => a
+                .iter()
+                .map(|x| {
+                    let i = &self.instances[x.instance as usize];
+                    format!("{}:{}", i.name, i.states[x.state as usize])
+                })
+                .collect::<Vec<_>>()
+                .join(", "),
+            Some(_) => "-".to_owned(),
+            None => format!("s{}", s.0),
+        }
+    }
+}
+
+// ---- the expanded task tree ---------------------------------------------------------------
+
+/// A node of the expanded task: task uses inlined, agents resolved.
+#[derive(Clone, Debug)]
+pub enum Node {
+    /// An elementary process instance.
+    Leaf {
+        /// Index into [`Program::processes`].
+        process: usize,
+        /// The agent.
+        agent: String,
+        /// The instance name without copy slots (`GoTo1`).
+        name: String,
+        /// File and span of the leaf.
+        file: FileId,
+        /// Span of the leaf.
+        span: Span,
+        /// Arguments in source form.
+        args: Vec<String>,
+        /// Bound variables.
+        binds: Vec<String>,
+    },
+    /// `a op b op …`.
+    Chain(BinOp, Vec<Node>),
+    /// `left op right`.
+    Bind(BindOp, Box<Node>, Box<Node>),
+}
+
+struct Expander<'p> {
+    prog: &'p Program,
+    counters: HashMap<String, u32>,
+    depth: usize,
+}
+
+impl Expander<'_> {
+    fn expand(
+        &mut self,
+        e: &Expr,
+        file: FileId,
+        agent: &str,
+        subst: &HashMap<String, String>,
+    ) -> Result<Node, Diagnostic> {
+        match &e.kind {
+            ExprKind::Leaf(l) => {
+                let r = self.prog.resolve(&l.name.name).ok_or_else(|| {
+                    Diagnostic::error(
+                        codes::UNKNOWN_NAME,
+                        format!("unknown process or task `{}`", l.name.name),
+                    )
+                    .with_label(file, l.name.span, "not in scope")
+                })?;
+                let args: Vec<String> = l
+                    .args
+                    .iter()
+                    .flatten()
+                    .map(|a| match &a.kind {
+                        ArgKind::Ident(n) => subst.get(n).cloned().unwrap_or_else(|| n.clone()),
+                        _ => a.to_source(),
+                    })
+                    .collect();
+                match r {
+                    Resolved::Process(pi, sub) => {
+                        let p = &self.prog.processes()[pi];
+                        let c = self.counters.entry(p.name.clone()).or_insert(0);
+                        *c += 1;
+                        Ok(Node::Leaf {
+                            process: pi,
+                            agent: sub.unwrap_or_else(|| agent.to_owned()),
+                            name: format!("{}{}", p.name, c),
+                            file,
+                            span: e.span,
+                            args,
+                            binds: l.binds.iter().map(|b| b.name.clone()).collect(),
+                        })
+                    }
+                    Resolved::Task(ti, sub) => {
+                        if self.depth >= MAX_TASK_DEPTH {
+                            return Err(Diagnostic::error(
+                                codes::TOO_DEEP,
+                                format!("tasks nested more than {MAX_TASK_DEPTH} deep"),
+                            )
+                            .with_label(file, l.name.span, "this use is too deep")
+                            .with_help("flatten the chain of task definitions"));
+                        }
+                        let t = &self.prog.tasks()[ti];
+                        let mut inner = HashMap::new();
+                        for (p, a) in t.params.iter().zip(args.iter()) {
+                            inner.insert(p.clone(), a.clone());
+                        }
+                        let agent = sub.unwrap_or_else(|| agent.to_owned());
+                        self.depth += 1;
+                        let body = t.body.clone();
+                        let n = self.expand(&body, t.file, &agent, &inner);
+                        self.depth -= 1;
+                        n
+                    }
+                }
+            }
+            ExprKind::Chain { op, operands } => Ok(Node::Chain(
+                *op,
+                operands
+                    .iter()
+                    .map(|o| self.expand(o, file, agent, subst))
+                    .collect::<Result<_, _>>()?,
+            )),
+            ExprKind::Binder { op, left, right } => Ok(Node::Bind(
+                *op,
+                Box::new(self.expand(left, file, agent, subst)?),
+                Box::new(self.expand(right, file, agent, subst)?),
+            )),
+            ExprKind::Error => Err(
+                Diagnostic::error(codes::SYNTAX, "the task has syntax errors")
+                    .with_label(file, e.span, "here"),
+            ),
+        }
+    }
+}
+
+// ---- the intermediate generator -----------------------------------------------------------
+
+/// A mutable generator used during compilation.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Gen {
+    pub(crate) trans: Vec<Vec<(u32, u32)>>,
+    pub(crate) status: Vec<Option<Status>>,
+    pub(crate) prov: Vec<Box<[Active]>>,
+    pub(crate) initial: u32,
+    /// Sorted event ids of the alphabet.
+    pub(crate) alphabet: Vec<u32>,
+}
+
+impl Gen {
+    fn len(&self) -> usize {
+        self.status.len()
+    }
+
+    fn add(&mut self, status: Option<Status>, prov: Box<[Active]>) -> u32 {
+        self.trans.push(Vec::new());
+        self.status.push(status);
+        self.prov.push(prov);
+        (self.status.len() - 1) as u32
+    }
+
+    /// Appends `other`'s states; returns the offset of its state ids.
+    fn append(&mut self, other: Gen) -> u32 {
+        let off = self.len() as u32;
+        for row in other.trans {
+            self.trans
+                .push(row.into_iter().map(|(e, t)| (e, t + off)).collect());
+        }
+        self.status.extend(other.status);
+        self.prov.extend(other.prov);
+        self.alphabet = merge_sorted(&self.alphabet, &other.alphabet);
+        off
+    }
+}
+
+fn merge_sorted(a: &[u32], b: &[u32]) -> Vec<u32> {
+    let mut v: Vec<u32> = a.iter().chain(b.iter()).copied().collect();
+    v.sort_unstable();
+    v.dedup();
+    v
+}
+
+struct Events {
+    infos: Vec<EventInfo>,
+    by_name: FxHashMap<String, u32>,
+}
+
+impl Events {
+    fn intern(&mut self, info: EventInfo) -> u32 {
+        if let Some(&i) = self.by_name.get(&info.name) {
+            return i;
+        }
+        let i = self.infos.len() as u32;
+        self.by_name.insert(info.name.clone(), i);
+        self.infos.push(info);
+        i
+    }
+}
+
+struct Compiler<'p> {
+    prog: &'p Program,
+    opts: &'p CompileOptions,
+    events: Events,
+    instances: Vec<Instance>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Moved {
+    Left,
+    Right,
+    Both,
+}
+
+fn joint(a: Status, b: Status) -> Status {
+    if a == Status::Bound || b == Status::Bound {
+        Status::Bound
+    } else if a == Status::Success && b == Status::Success {
+        Status::Success
+    } else {
+        Status::Failure
+    }
+}
+
+/// Lazily created terminal states of a product, one per status.
+#[derive(Default)]
+struct Terminals {
+    success: Option<u32>,
+    failure: Option<u32>,
+    bound: Option<u32>,
+}
+
+impl Terminals {
+    fn get(&mut self, g: &mut Gen, st: Status) -> u32 {
+        let slot = match st {
+            Status::Success => &mut self.success,
+            Status::Failure => &mut self.failure,
+            Status::Bound => &mut self.bound,
+        };
+        *slot.get_or_insert_with(|| g.add(Some(st), Box::new([])))
+    }
+}
+
+impl Compiler<'_> {
+    fn too_large(&self) -> Diagnostic {
+        Diagnostic::error(
+            codes::TOO_LARGE,
+            format!(
+                "the task compiles to more than {} states",
+                self.opts.max_states
+            ),
+        )
+        .with_help("lower `--copies`, or split the task")
+    }
+
+    fn node(&mut self, n: &Node, slots: &[u32]) -> Result<Gen, Diagnostic> {
+        match n {
+            Node::Leaf { .. } => Ok(self.leaf(n, slots)),
+            Node::Chain(op, operands) => {
+                let mut acc = self.node(&operands[0], slots)?;
+                for o in &operands[1..] {
+                    let g = self.node(o, slots)?;
+                    acc = match op {
+                        BinOp::Seq => seq(acc, g, false),
+                        BinOp::Par => self.product(&acc, &g, false)?,
+                        BinOp::Dis => self.product(&acc, &g, true)?,
+                    };
+                    if acc.len() > self.opts.max_states {
+                        return Err(self.too_large());
+                    }
+                }
+                Ok(acc)
+            }
+            Node::Bind(op, l, r) => {
+                let left = self.node(l, slots)?;
+                match op {
+                    BindOp::Cond => Ok(seq(left, self.node(r, slots)?, true)),
+                    BindOp::SyncRec => Ok(sync_rec(left, self.node(r, slots)?)),
+                    BindOp::AsyncRec => {
+                        let mut copies = Vec::new();
+                        for j in 1..=self.opts.copies.max(1) {
+                            let mut s = slots.to_vec();
+                            s.push(j);
+                            copies.push(self.node(r, &s)?);
+                        }
+                        self.async_rec(&left, &copies)
+                    }
+                }
+            }
+        }
+    }
+
+    fn leaf(&mut self, n: &Node, slots: &[u32]) -> Gen {
+        let Node::Leaf {
+            process,
+            agent,
+            name,
+            file,
+            span,
+            args,
+            binds,
+        } = n
+        else {
+            unreachable!()
+        };
+        let p = &self.prog.processes()[*process];
+        let suffix: String = slots.iter().map(|s| format!("[{s}]")).collect();
+        let inst_name = format!("{name}{suffix}");
+        let copy = slots.last().copied();
+        let inst = self.instances.len() as u32;
+        self.instances.push(Instance {
+            name: inst_name.clone(),
+            process: p.name.clone(),
+            agent: agent.clone(),
+            copy,
+            file: *file,
+            span: *span,
+            args: args.clone(),
+            binds: binds.clone(),
+            states: p.states.clone(),
+        });
+        let ids: Vec<u32> = p
+            .events
+            .iter()
+            .map(|e| {
+                let info = match e.scope {
+                    Scope::Local => EventInfo {
+                        name: format!("{inst_name}.{}", e.name),
+                        controllable: e.controllable,
+                        label: Some(e.name.clone()),
+                        process: Some(p.name.clone()),
+                        instance: Some(inst_name.clone()),
+                        copy,
+                        agent: Some(agent.clone()),
+                        scope: Scope::Local,
+                    },
+                    Scope::Shared => EventInfo {
+                        name: format!("{agent}.{}", e.name),
+                        controllable: e.controllable,
+                        label: Some(e.name.clone()),
+                        process: None,
+                        instance: None,
+                        copy: None,
+                        agent: Some(agent.clone()),
+                        scope: Scope::Shared,
+                    },
+                    Scope::Global => EventInfo {
+                        name: e.name.clone(),
+                        controllable: e.controllable,
+                        label: Some(e.name.clone()),
+                        process: None,
+                        instance: None,
+                        copy: None,
+                        agent: None,
+                        scope: Scope::Global,
+                    },
+                };
+                self.events.intern(info)
+            })
+            .collect();
+        let mut g = Gen::default();
+        for (q, st) in p.status.iter().enumerate() {
+            let prov: Box<[Active]> = if st.is_none() {
+                Box::new([Active {
+                    instance: inst,
+                    state: q as u32,
+                }])
+            } else {
+                Box::new([])
+            };
+            g.add(*st, prov);
+        }
+        for &(a, e, b) in &p.transitions {
+            g.trans[a as usize].push((e.map(|i| ids[i as usize]).unwrap_or(EPS), b));
+        }
+        g.initial = p.initial.unwrap_or(0);
+        let mut alpha = ids;
+        alpha.sort_unstable();
+        alpha.dedup();
+        g.alphabet = alpha;
+        g
+    }
+
+    fn membership(&self, g: &Gen) -> Vec<bool> {
+        let mut v = vec![false; self.events.infos.len()];
+        for &e in &g.alphabet {
+            v[e as usize] = true;
+        }
+        v
+    }
+
+    /// `R || S` (`disabling = false`) or `R # S` (`disabling = true`).
+    fn product(&self, r: &Gen, s: &Gen, disabling: bool) -> Result<Gen, Diagnostic> {
+        let in_r = self.membership(r);
+        let in_s = self.membership(s);
+        let mut g = Gen {
+            alphabet: merge_sorted(&r.alphabet, &s.alphabet),
+            ..Default::default()
+        };
+        let mut term = Terminals::default();
+        let mut index: FxHashMap<(u32, u32), u32> = FxHashMap::default();
+        let mut queue: Vec<(u32, u32)> = Vec::new();
+        // Resolves the pair reached by a move into a state of `g`.
+        let mut target = |g: &mut Gen,
+                          index: &mut FxHashMap<(u32, u32), u32>,
+                          queue: &mut Vec<(u32, u32)>,
+                          rq: u32,
+                          sq: u32,
+                          moved: Option<Moved>|
+         -> u32 {
+            let (sr, ss) = (r.status[rq as usize], s.status[sq as usize]);
+            let st = match (sr, ss) {
+                (Some(Status::Bound), _) | (_, Some(Status::Bound)) => Some(Status::Bound),
+                (Some(a), Some(b)) => Some(match moved {
+                    Some(Moved::Left) => a,
+                    Some(Moved::Right) => b,
+                    Some(Moved::Both) | None => joint(a, b),
+                }),
+                (Some(a), None) if disabling => Some(a),
+                (None, Some(b)) if disabling => Some(b),
+                _ => None,
+            };
+            if let Some(st) = st {
+                return term.get(g, st);
+            }
+            *index.entry((rq, sq)).or_insert_with(|| {
+                let prov: Box<[Active]> = r.prov[rq as usize]
+                    .iter()
+                    .chain(s.prov[sq as usize].iter())
+                    .copied()
+                    .collect();
+                queue.push((rq, sq));
+                g.add(None, prov)
+            })
+        };
+        g.initial = target(&mut g, &mut index, &mut queue, r.initial, s.initial, None);
+        let mut head = 0;
+        while head < queue.len() {
+            let (rq, sq) = queue[head];
+            head += 1;
+            let from = index[&(rq, sq)];
+            let r_live = r.status[rq as usize].is_none();
+            let s_live = s.status[sq as usize].is_none();
+            let mut out: Vec<(u32, u32)> = Vec::new();
+            if r_live {
+                for &(e, r2) in &r.trans[rq as usize] {
+                    if e == EPS || !in_s[e as usize] || !s_live {
+                        let t = target(&mut g, &mut index, &mut queue, r2, sq, Some(Moved::Left));
+                        out.push((e, t));
+                    } else {
+                        for &(e2, s2) in &s.trans[sq as usize] {
+                            if e2 == e {
+                                let t = target(
+                                    &mut g,
+                                    &mut index,
+                                    &mut queue,
+                                    r2,
+                                    s2,
+                                    Some(Moved::Both),
+                                );
+                                out.push((e, t));
+                            }
+                        }
+                    }
+                }
+            }
+            if s_live {
+                for &(e, s2) in &s.trans[sq as usize] {
+                    if e == EPS || !in_r[e as usize] || !r_live {
+                        let t = target(&mut g, &mut index, &mut queue, rq, s2, Some(Moved::Right));
+                        out.push((e, t));
+                    }
+                }
+            }
+            out.sort_unstable();
+            out.dedup();
+            g.trans[from as usize] = out;
+            if g.len() > self.opts.max_states {
+                return Err(self.too_large());
+            }
+        }
+        Ok(g)
+    }
+
+    /// `R :: S` with `copies[j]` the copy of `S` for slot `j + 1`.
+    fn async_rec(&self, r: &Gen, copies: &[Gen]) -> Result<Gen, Diagnostic> {
+        let k = copies.len();
+        let in_r = self.membership(r);
+        let in_c: Vec<Vec<bool>> = copies.iter().map(|c| self.membership(c)).collect();
+        let mut alphabet = r.alphabet.clone();
+        for c in copies {
+            alphabet = merge_sorted(&alphabet, &c.alphabet);
+        }
+        let mut g = Gen {
+            alphabet,
+            ..Default::default()
+        };
+        let mut term = Terminals::default();
+        let mut index: FxHashMap<Box<[u32]>, u32> = FxHashMap::default();
+        let mut queue: Vec<Box<[u32]>> = Vec::new();
+        // A tuple is [r, slot_1, …, slot_k]. `terminated` lists the statuses of the
+        // components that terminated in the move, `spawn` whether R succeeded.
+        let resolve = |g: &mut Gen,
+                       term: &mut Terminals,
+                       index: &mut FxHashMap<Box<[u32]>, u32>,
+                       queue: &mut Vec<Box<[u32]>>,
+                       mut t: Vec<u32>,
+                       r_moved: bool,
+                       moved_slots: &[usize]|
+         -> u32 {
+            let mut done: Option<Status> = None;
+            let mut add_done = |st: Status| done = Some(done.map_or(st, |d| joint(d, st)));
+            for &j in moved_slots {
+                let q = t[j + 1];
+                match copies[j].status[q as usize] {
+                    Some(Status::Bound) => return term.get(g, Status::Bound),
+                    Some(st) => {
+                        add_done(st);
+                        t[j + 1] = EMPTY;
+                    }
+                    None => {}
+                }
+            }
+            if r_moved {
+                match r.status[t[0] as usize] {
+                    Some(Status::Bound) => return term.get(g, Status::Bound),
+                    Some(Status::Success) => {
+                        // Spawn a copy in the lowest free slot and restart R.
+                        let Some(j) = (0..k).find(|&j| t[j + 1] == EMPTY) else {
+                            return term.get(g, Status::Bound);
+                        };
+                        t[0] = r.initial;
+                        match copies[j].status[copies[j].initial as usize] {
+                            None => t[j + 1] = copies[j].initial,
+                            Some(Status::Bound) => return term.get(g, Status::Bound),
+                            Some(st) => add_done(st),
+                        }
+                        match r.status[r.initial as usize] {
+                            // A restarted R that has already succeeded would spawn for ever.
+                            Some(Status::Success) | Some(Status::Bound) => {
+                                return term.get(g, Status::Bound)
+                            }
+                            Some(Status::Failure) => add_done(Status::Failure),
+                            None => {}
+                        }
+                    }
+                    Some(Status::Failure) => add_done(Status::Failure),
+                    None => {}
+                }
+            }
+            let r_over = r.status[t[0] as usize] == Some(Status::Failure);
+            if r_over && t[1..].iter().all(|&q| q == EMPTY) {
+                return term.get(g, done.unwrap_or(Status::Failure));
+            }
+            let key: Box<[u32]> = t.into_boxed_slice();
+            if let Some(&id) = index.get(&key) {
+                return id;
+            }
+            let mut prov: Vec<Active> = r.prov[key[0] as usize].to_vec();
+            for j in 0..k {
+                if key[j + 1] != EMPTY {
+                    prov.extend(copies[j].prov[key[j + 1] as usize].iter().copied());
+                }
+            }
+            let id = g.add(None, prov.into_boxed_slice());
+            index.insert(key.clone(), id);
+            queue.push(key);
+            id
+        };
+        let mut init = vec![EMPTY; k + 1];
+        init[0] = r.initial;
+        g.initial = resolve(&mut g, &mut term, &mut index, &mut queue, init, true, &[]);
+        // `resolve` with r_moved on the initial tuple treats an initially final R correctly
+        // (it is the same as R having just moved there).
+        let mut head = 0;
+        while head < queue.len() {
+            let key = queue[head].clone();
+            head += 1;
+            let from = index[&key];
+            let r_live = r.status[key[0] as usize].is_none();
+            let mut out: Vec<(u32, u32)> = Vec::new();
+            // ε moves, one component at a time.
+            if r_live {
+                for &(e, r2) in &r.trans[key[0] as usize] {
+                    if e == EPS {
+                        let mut t = key.to_vec();
+                        t[0] = r2;
+                        out.push((
+                            EPS,
+                            resolve(&mut g, &mut term, &mut index, &mut queue, t, true, &[]),
+                        ));
+                    }
+                }
+            }
+            for j in 0..k {
+                let q = key[j + 1];
+                if q == EMPTY {
+                    continue;
+                }
+                for &(e, q2) in &copies[j].trans[q as usize] {
+                    if e == EPS {
+                        let mut t = key.to_vec();
+                        t[j + 1] = q2;
+                        out.push((
+                            EPS,
+                            resolve(&mut g, &mut term, &mut index, &mut queue, t, false, &[j]),
+                        ));
+                    }
+                }
+            }
+            // Real events: every live component whose alphabet has the event must move.
+            let mut enabled: Vec<u32> = Vec::new();
+            if r_live {
+                enabled.extend(
+                    r.trans[key[0] as usize]
+                        .iter()
+                        .map(|&(e, _)| e)
+                        .filter(|&e| e != EPS),
+                );
+            }
+            for j in 0..k {
+                if key[j + 1] != EMPTY {
+                    enabled.extend(
+                        copies[j].trans[key[j + 1] as usize]
+                            .iter()
+                            .map(|&(e, _)| e)
+                            .filter(|&e| e != EPS),
+                    );
+                }
+            }
+            enabled.sort_unstable();
+            enabled.dedup();
+            for e in enabled {
+                // Participants and their successors.
+                let mut parts: Vec<(usize, Vec<u32>)> = Vec::new(); // (component 0 = R, j+1 = slot)
+                let mut blocked = false;
+                if r_live && in_r[e as usize] {
+                    let succ: Vec<u32> = r.trans[key[0] as usize]
+                        .iter()
+                        .filter(|&&(x, _)| x == e)
+                        .map(|&(_, t)| t)
+                        .collect();
+                    blocked |= succ.is_empty();
+                    parts.push((0, succ));
+                }
+                for j in 0..k {
+                    if key[j + 1] != EMPTY && in_c[j][e as usize] {
+                        let succ: Vec<u32> = copies[j].trans[key[j + 1] as usize]
+                            .iter()
+                            .filter(|&&(x, _)| x == e)
+                            .map(|&(_, t)| t)
+                            .collect();
+                        blocked |= succ.is_empty();
+                        parts.push((j + 1, succ));
+                    }
+                }
+                if blocked {
+                    continue;
+                }
+                // Cartesian product of the participants' successors.
+                let mut idx = vec![0usize; parts.len()];
+                loop {
+                    let mut t = key.to_vec();
+                    for (pi, (c, succ)) in parts.iter().enumerate() {
+                        t[*c] = succ[idx[pi]];
+                    }
+                    let r_moved = parts.first().is_some_and(|(c, _)| *c == 0);
+                    let moved: Vec<usize> = parts
+                        .iter()
+                        .filter(|(c, _)| *c > 0)
+                        .map(|(c, _)| c - 1)
+                        .collect();
+                    out.push((
+                        e,
+                        resolve(
+                            &mut g, &mut term, &mut index, &mut queue, t, r_moved, &moved,
+                        ),
+                    ));
+                    // Next combination.
+                    let mut d = 0;
+                    while d < parts.len() {
+                        idx[d] += 1;
+                        if idx[d] < parts[d].1.len() {
+                            break;
+                        }
+                        idx[d] = 0;
+                        d += 1;
+                    }
+                    if d == parts.len() {
+                        break;
+                    }
+                }
+            }
+            out.sort_unstable();
+            out.dedup();
+            g.trans[from as usize] = out;
+            if g.len() > self.opts.max_states {
+                return Err(self.too_large());
+            }
+        }
+        Ok(g)
+    }
+}
+
+/// `R ; S` (`cond = false`) or `R : S` (`cond = true`): ε from the final (successful)
+/// states of `R` to `S`'s initial state.
+fn seq(mut r: Gen, s: Gen, cond: bool) -> Gen {
+    let s0 = s.initial;
+    let n = r.len();
+    let off = r.append(s);
+    for q in 0..n {
+        match r.status[q] {
+            Some(Status::Success) => {
+                r.status[q] = None;
+                r.trans[q].push((EPS, s0 + off));
+            }
+            Some(Status::Failure) if !cond => {
+                r.status[q] = None;
+                r.trans[q].push((EPS, s0 + off));
+            }
+            _ => {}
+        }
+    }
+    r
+}
+
+/// `R ;; S`: ε from `Fs_R` to `S`, from all of `F_S` back to `R`; only `Fu_R` stays final.
+fn sync_rec(mut r: Gen, s: Gen) -> Gen {
+    let s0 = s.initial;
+    let r0 = r.initial;
+    let n = r.len();
+    let off = r.append(s);
+    for q in 0..r.len() {
+        let in_r = q < n;
+        match r.status[q] {
+            Some(Status::Success) if in_r => {
+                r.status[q] = None;
+                r.trans[q].push((EPS, s0 + off));
+            }
+            Some(Status::Success) | Some(Status::Failure) if !in_r => {
+                r.status[q] = None;
+                r.trans[q].push((EPS, r0));
+            }
+            _ => {}
+        }
+    }
+    r
+}
+
+/// Keeps the states reachable from the initial one, renumbered in BFS order.
+fn accessible(g: Gen) -> Gen {
+    let n = g.len();
+    let mut new_id = vec![u32::MAX; n];
+    let mut order = vec![g.initial];
+    new_id[g.initial as usize] = 0;
+    let mut i = 0;
+    while i < order.len() {
+        let q = order[i] as usize;
+        for &(_, t) in &g.trans[q] {
+            if new_id[t as usize] == u32::MAX {
+                new_id[t as usize] = order.len() as u32;
+                order.push(t);
+            }
+        }
+        i += 1;
+    }
+    let mut out = Gen {
+        alphabet: g.alphabet,
+        initial: 0,
+        ..Default::default()
+    };
+    let mut trans = g.trans;
+    let mut prov = g.prov;
+    for &q in &order {
+        let q = q as usize;
+        let row = std::mem::take(&mut trans[q])
+            .into_iter()
+            .map(|(e, t)| (e, new_id[t as usize]))
+            .collect();
+        out.trans.push(row);
+        out.status.push(g.status[q]);
+        out.prov.push(std::mem::take(&mut prov[q]));
+    }
+    out
+}
+
+/// Compiles `task` (or the root file's only task) of a checked program.
+///
+/// # Errors
+/// The program's errors if it has any; `E0019` for a missing or ambiguous task; `E0020`
+/// if a generator exceeds [`CompileOptions::max_states`]; `E0005` for task uses nested
+/// deeper than [`MAX_TASK_DEPTH`].
+pub fn compile(
+    prog: &Program,
+    task: Option<&str>,
+    opts: &CompileOptions,
+) -> Result<Compiled, Vec<Diagnostic>> {
+    if prog.has_errors() {
+        return Err(prog
+            .diagnostics()
+            .iter()
+            .filter(|d| d.is_error())
+            .cloned()
+            .collect());
+    }
+    let t = prog.select_task(task).map_err(|d| vec![d])?;
+    let mut ex = Expander {
+        prog,
+        counters: HashMap::new(),
+        depth: 0,
+    };
+    let tree = ex
+        .expand(&t.body, t.file, &opts.default_agent, &HashMap::new())
+        .map_err(|d| vec![d])?;
+    compile_node(prog, &t.name, &tree, opts).map_err(|d| vec![d])
+}
+
+/// Expands a task into its [`Node`] tree (for tools that want the instance tree).
+///
+/// # Errors
+/// As [`compile`], without the size limits.
+pub fn expand(
+    prog: &Program,
+    task: Option<&str>,
+    opts: &CompileOptions,
+) -> Result<Node, Vec<Diagnostic>> {
+    if prog.has_errors() {
+        return Err(prog
+            .diagnostics()
+            .iter()
+            .filter(|d| d.is_error())
+            .cloned()
+            .collect());
+    }
+    let t = prog.select_task(task).map_err(|d| vec![d])?;
+    let mut ex = Expander {
+        prog,
+        counters: HashMap::new(),
+        depth: 0,
+    };
+    ex.expand(&t.body, t.file, &opts.default_agent, &HashMap::new())
+        .map_err(|d| vec![d])
+}
+
+fn compile_node(
+    prog: &Program,
+    name: &str,
+    tree: &Node,
+    opts: &CompileOptions,
+) -> Result<Compiled, Diagnostic> {
+    let mut c = Compiler {
+        prog,
+        opts,
+        events: Events {
+            infos: Vec::new(),
+            by_name: FxHashMap::default(),
+        },
+        instances: Vec::new(),
+    };
+    let g = accessible(c.node(tree, &[])?);
+    let (automaton, provenance) = to_automaton(&c.events.infos, &g, None).map_err(|e| {
+        Diagnostic::error(codes::TOO_LARGE, format!("cannot build the automaton: {e}"))
+    })?;
+    let mut compiled = Compiled {
+        task: name.to_owned(),
+        automaton,
+        instances: c.instances,
+        provenance: Some(provenance),
+    };
+    if opts.minimize {
+        let cfg = tdlkit_automata::Config {
+            max_states: opts.max_states,
+        };
+        compiled.automaton =
+            tdlkit_automata::minimize_with(&compiled.automaton, &cfg).map_err(|e| {
+                Diagnostic::error(
+                    codes::TOO_LARGE,
+                    format!("cannot minimise the automaton: {e}"),
+                )
+            })?;
+        compiled.provenance = None;
+    }
+    Ok(compiled)
+}
+
+/// Converts `g` into an engine automaton. With `marked = Some(st)`, only states of status
+/// `st` are marked (used to compare languages status by status).
+fn to_automaton(
+    infos: &[EventInfo],
+    g: &Gen,
+    marked: Option<Status>,
+) -> Result<(Automaton, Provenance), tdlkit_automata::Error> {
+    let mut alpha = Alphabet::new();
+    let mut map = vec![EventId::EPSILON; infos.len()];
+    for &e in &g.alphabet {
+        map[e as usize] = alpha.insert(infos[e as usize].clone())?;
+    }
+    let mut b = AutomatonBuilder::new(alpha);
+    b.add_states(g.len());
+    if g.len() > 0 {
+        b.set_initial(StateId(g.initial));
+    }
+    for (q, row) in g.trans.iter().enumerate() {
+        for &(e, t) in row {
+            let ev = if e == EPS {
+                EventId::EPSILON
+            } else {
+                map[e as usize]
+            };
+            b.add_transition(StateId(q as u32), ev, StateId(t));
+        }
+    }
+    if marked.is_some() {
+        b.explicit_marking();
+    }
+    for (q, st) in g.status.iter().enumerate() {
+        if let Some(st) = st {
+            b.set_status(StateId(q as u32), *st);
+            if let Some(m) = marked {
+                b.set_marked(StateId(q as u32), *st == m);
+            }
+        }
+    }
+    Ok((b.build()?, g.prov.clone()))
+}
+
+/// Per-state lists of live instances.
+type Provenance = Vec<Box<[Active]>>;
+
+/// Test support: compile a task and return one automaton per status, each marking only the
+/// states of that status (success, failure, bound), to compare languages status by status.
+#[doc(hidden)]
+pub fn compile_by_status(
+    prog: &Program,
+    task: Option<&str>,
+    opts: &CompileOptions,
+) -> Result<[Automaton; 3], Vec<Diagnostic>> {
+    if prog.has_errors() {
+        return Err(prog
+            .diagnostics()
+            .iter()
+            .filter(|d| d.is_error())
+            .cloned()
+            .collect());
+    }
+    let t = prog.select_task(task).map_err(|d| vec![d])?;
+    let mut ex = Expander {
+        prog,
+        counters: HashMap::new(),
+        depth: 0,
+    };
+    let tree = ex
+        .expand(&t.body, t.file, &opts.default_agent, &HashMap::new())
+        .map_err(|d| vec![d])?;
+    let mut c = Compiler {
+        prog,
+        opts,
+        events: Events {
+            infos: Vec::new(),
+            by_name: FxHashMap::default(),
+        },
+        instances: Vec::new(),
+    };
+    let g = accessible(c.node(&tree, &[]).map_err(|d| vec![d])?);
+    let err = |e: tdlkit_automata::Error| vec![Diagnostic::error(codes::TOO_LARGE, e.to_string())];
+    let a = to_automaton(&c.events.infos, &g, Some(Status::Success))
+        .map_err(err)?
+        .0;
+    let b = to_automaton(&c.events.infos, &g, Some(Status::Failure))
+        .map_err(err)?
+        .0;
+    let d = to_automaton(&c.events.infos, &g, Some(Status::Bound))
+        .map_err(err)?
+        .0;
+    Ok([a, b, d])
+}
