@@ -113,19 +113,23 @@ def check_agree(row: str, ours: tuple[int, int], theirs: tuple[int, int]) -> Non
         raise SystemExit(f"{row}: tdlkit has {ours} (states, transitions), faudes {theirs}")
 
 
-def bench_product(model: M.Model, repeat: int, with_faudes: bool = True) -> Row:
-    """Product of all components of ``model`` in both libraries."""
+def bench_product(model: M.Model, repeat: int, keep: dict[str, Any] | None = None) -> Row:
+    """Product of all components of ``model`` in both libraries. With ``keep``, the two
+    results are stored there (``"tdlkit"``, ``"faudes"``: a ``System``) for a later supcon."""
     _, A = _tdlkit()
     comps = tk_components(model.all)
     t_tk, ours = timed(lambda: A.product(*comps), repeat)
     sizes = (ours.num_states, ours.num_transitions)
-    del ours
-    t_fa = None
-    if with_faudes:
-        vec = fa_vector(model.all)
-        t_fa, theirs = timed(lambda: faudes.Parallel(vec), 1)
-        check_agree(f"{model.name} product", sizes, fb.sizes(theirs))
-        del theirs
+    vec = fa_vector(model.all)
+    t_fa, theirs = timed(lambda: faudes.Parallel(vec), 1)
+    check_agree(f"{model.name} product", sizes, fb.sizes(theirs))
+    if keep is not None:
+        system = faudes.System(theirs)
+        for c in model.all:
+            for name, contr in c.events.items():
+                if contr:
+                    system.SetControllable(name)
+        keep["tdlkit"], keep["faudes"] = ours, system
     return Row(model.name, "product", *sizes, t_fa, t_tk)
 
 
@@ -133,16 +137,20 @@ def _compose(A: Any, comps: list[Any]) -> Any:
     return comps[0] if len(comps) == 1 else A.product(*comps)
 
 
-def bench_supcon(model: M.Model, repeat: int) -> Row:
-    """supcon(plant, spec) in both libraries; a plant or spec of several components is composed
-    first (not timed)."""
+def bench_supcon(model: M.Model, repeat: int, plant: dict[str, Any] | None = None) -> Row:
+    """supcon(plant, spec) in both libraries. The plant and spec are composed first (not
+    timed), or the plant is taken from ``plant`` (as filled by :func:`bench_product`)."""
     _, A = _tdlkit()
-    plant_tk = _compose(A, tk_components(model.plant))
+    if plant is None:
+        plant = {
+            "tdlkit": _compose(A, tk_components(model.plant)),
+            "faudes": fa_system_product(model.plant),
+        }
+    plant_tk, plant_fa = plant["tdlkit"], plant["faudes"]
     spec_tk = _compose(A, tk_components(model.spec))
     t_tk, ours = timed(lambda: A.supcon(plant_tk, spec_tk), repeat)
     sizes = (ours.num_states, ours.num_transitions)
     del ours
-    plant_fa = fa_system_product(model.plant)
     spec_fa = model.spec[0].to_faudes() if len(model.spec) == 1 else fa_system_product(model.spec)
     spec_fa = faudes.Generator(spec_fa)
     faudes.InvProject(spec_fa, plant_fa.Alphabet())  # faudes needs equal alphabets
@@ -314,8 +322,10 @@ def main(argv: list[str] | None = None) -> int:
         emit(bench_supcon(M.transfer_line(n, 1), args.repeat))
     for n in dp_sizes:
         model = M.dining_philosophers(n)
-        emit(bench_product(M.Model(model.name, model.plant, []), args.repeat))
-        emit(bench_supcon(model, args.repeat))
+        composed: dict[str, Any] = {}
+        emit(bench_product(M.Model(model.name, model.plant, []), args.repeat, composed))
+        emit(bench_supcon(model, args.repeat, composed))
+        composed.clear()
     for n in big:
         emit(bench_big_product(n))
 

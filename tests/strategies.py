@@ -18,8 +18,9 @@ from hypothesis import strategies as st
 
 Dict = dict[str, Any]
 
-#: Event names: short ones and a few dotted ones (tdlkit's ``agent.event`` style).
-EVENT_POOL: tuple[str, ...] = ("a", "b", "c", "d", "e", "A.go", "B.obst", "u_1")
+#: Event names: short ones, a few dotted ones (tdlkit's ``agent.event`` style) and one that
+#: libFAUDES writes quoted in ``.gen`` files (``_x``).
+EVENT_POOL: tuple[str, ...] = ("a", "b", "c", "d", "_x", "A.go", "B.obst", "u_1")
 
 #: Upper bound of states in a random generator (the issue's range is 1..12).
 MAX_STATES = 12
