@@ -1,9 +1,31 @@
 //! The Task Description Language (TDL) front end.
 //!
-//! The pipeline is `source → tokens → AST → checked program → automaton`:
+//! TDL describes robot tasks as elementary processes (finite-state generators) combined by
+//! the composition operators of Košecká, Christensen & Bajcsy (`;`, `:`, `||`, `#`, `;;`,
+//! `::`); the semantics are `../shared/SPEC.md`. The pipeline is
 //!
-//! - [`span`]: byte spans, file ids and the source map;
-//! - [`diag`]: renderer-independent diagnostics, rendered as rustc-like text or JSON.
+//! ```text
+//! bytes ─lexer─▶ tokens ─parser─▶ AST ─program─▶ checked program ─compile─▶ Automaton
+//!                                   └─fmt / tree─▶ text
+//! ```
+//!
+//! - [`span`]: byte spans, file ids, the source map; [`diag`]: diagnostics as data, with
+//!   rustc-like and JSON renderings;
+//! - [`token`], [`lexer`], [`parser`], [`ast`]: syntax; [`fmt`]: the canonical formatter;
+//!   [`tree`]: the paper's Figure-6 parse tree (text, DOT);
+//! - [`prelude`]: the behaviour models in scope everywhere; [`program`]: loading, imports,
+//!   name resolution and every check; [`compile`]: the operators' constructions.
+//!
+//! # Example
+//! ```
+//! use tdlkit_lang::{CompileOptions, Program};
+//! let prog = Program::from_source("Agent := Init ; (Bumper # (Plan<goal> ; (GoTo(goal) # Detect)));", "a.tdl");
+//! assert!(!prog.has_errors());
+//! let c = prog.compile(None, &CompileOptions::default()).unwrap();
+//! assert!(c.automaton.num_states() > 10);
+//! // Every state says which instances are live, e.g. `Init1:idle` at the start.
+//! assert_eq!(c.describe_state(c.automaton.initial().unwrap()), "Init1:idle");
+//! ```
 #![deny(missing_docs)]
 
 pub mod ast;
@@ -18,5 +40,81 @@ pub mod span;
 pub mod token;
 pub mod tree;
 
-pub use diag::{Diagnostic, Label, RenderOptions, Severity};
+pub use compile::{Active, CompileOptions, Compiled, Instance};
+pub use diag::{render, render_all, render_json, Diagnostic, Label, RenderOptions, Severity};
+pub use program::{FsLoader, Loader, MemLoader, ProcessDef, Program, Resolved, TaskDef};
 pub use span::{FileId, SourceMap, Span, Spanned};
+
+/// The result of [`format_source`].
+#[derive(Clone, Debug)]
+pub struct Formatted {
+    /// The canonical text, or `None` if the file has syntax errors.
+    pub text: Option<String>,
+    /// The syntax errors (empty when `text` is set).
+    pub diagnostics: Vec<Diagnostic>,
+    /// The source map the diagnostics point into.
+    pub sources: SourceMap,
+}
+
+/// Formats one file (`tdl fmt`). Files with syntax errors are not formatted.
+pub fn format_source(bytes: &[u8], path: &str) -> Formatted {
+    let (sources, parsed) = program::parse_file(bytes, path);
+    if parsed.diagnostics.iter().any(Diagnostic::is_error) {
+        return Formatted {
+            text: None,
+            diagnostics: parsed.diagnostics,
+            sources,
+        };
+    }
+    let text = fmt::format_module(sources.file(FileId(0)).text(), &parsed);
+    Formatted {
+        text: Some(text),
+        diagnostics: Vec::new(),
+        sources,
+    }
+}
+
+/// How [`Program::tree`] prints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TreeFormat {
+    /// Indented text with box-drawing characters.
+    Text,
+    /// Graphviz DOT.
+    Dot,
+}
+
+impl Program {
+    /// Compiles `task` (or the root file's only task); see [`compile::compile`].
+    ///
+    /// # Errors
+    /// As [`compile::compile`].
+    pub fn compile(
+        &self,
+        task: Option<&str>,
+        opts: &CompileOptions,
+    ) -> Result<Compiled, Vec<Diagnostic>> {
+        compile::compile(self, task, opts)
+    }
+
+    /// The parse tree of `task` (or the root file's only task), as in the paper's Figure 6.
+    ///
+    /// # Errors
+    /// `E0019` if the task does not exist or is ambiguous.
+    pub fn tree(&self, task: Option<&str>, format: TreeFormat) -> Result<String, Diagnostic> {
+        let t = self.select_task(task)?;
+        Ok(match format {
+            TreeFormat::Text => tree::text_tree(&t.body),
+            TreeFormat::Dot => tree::dot_tree(&t.name, &t.body),
+        })
+    }
+
+    /// The diagnostics rendered as rustc-like text.
+    pub fn render_diagnostics(&self, opts: RenderOptions) -> String {
+        render_all(self.diagnostics(), self.sources(), opts)
+    }
+
+    /// The diagnostics as a JSON array.
+    pub fn diagnostics_json(&self) -> String {
+        render_json(self.diagnostics(), self.sources())
+    }
+}
