@@ -176,11 +176,17 @@ impl<'s> Parser<'s> {
             label,
             format!("expected {what}"),
         );
-        self.error(if help.is_empty() {
-            d
+        let help = if help.is_empty() {
+            match what {
+                "a process, a task or `(`" => {
+                    "an operand is a process or task name, e.g. `GoTo(goal)`, or a parenthesised expression".to_owned()
+                }
+                _ => format!("insert {what} here"),
+            }
         } else {
-            d.with_help(help)
-        });
+            help.to_owned()
+        };
+        self.error(d.with_help(help));
     }
 
     fn expect(&mut self, k: TokenKind, help: &str) -> PResult<Token> {

@@ -1219,6 +1219,7 @@ impl Walker<'_> {
                 None => format!("at least {min}"),
                 Some(m) if m == min => format!("{m}"),
                 Some(m) if matches!(r, Resolved::Task(..)) => format!("0 or {m}"),
+                Some(m) if min == 0 => format!("at most {m}"),
                 Some(m) => format!("{min} to {m}"),
             };
             let sig = match &r {
@@ -1255,7 +1256,11 @@ impl Walker<'_> {
                     codes::ARITY,
                     format!(
                         "{what} `{name}` takes {expected} argument{}, but {nargs} {} given",
-                        if expected == "1" { "" } else { "s" },
+                        if expected.ends_with(" 1") || expected == "1" {
+                            ""
+                        } else {
+                            "s"
+                        },
                         if nargs == 1 { "was" } else { "were" }
                     ),
                 )
