@@ -302,6 +302,12 @@ impl Gen {
 
     /// Appends `other`'s states; returns the offset of its state ids.
     fn append(&mut self, other: Gen) -> u32 {
+        self.alphabet = merge_sorted(&self.alphabet, &other.alphabet);
+        self.append_states(other)
+    }
+
+    /// Appends `other`'s states (not its alphabet); returns the offset of its state ids.
+    fn append_states(&mut self, other: Gen) -> u32 {
         let off = self.len() as u32;
         for row in other.trans {
             self.trans
@@ -309,7 +315,6 @@ impl Gen {
         }
         self.status.extend(other.status);
         self.prov.extend(other.prov);
-        self.alphabet = merge_sorted(&self.alphabet, &other.alphabet);
         off
     }
 }
@@ -396,6 +401,28 @@ impl Compiler<'_> {
     fn node(&mut self, n: &Node, slots: &[u32]) -> Result<Gen, Diagnostic> {
         match n {
             Node::Leaf { .. } => Ok(self.leaf(n, slots)),
+            Node::Chain(BinOp::Seq, operands) => {
+                // One pass, so a long sequence costs time linear in its length.
+                let mut acc = self.node(&operands[0], slots)?;
+                let mut alphabet = std::mem::take(&mut acc.alphabet);
+                let mut last_start = 0usize;
+                for o in &operands[1..] {
+                    let mut g = self.node(o, slots)?;
+                    alphabet.append(&mut g.alphabet);
+                    let s0 = g.initial;
+                    let n = acc.len();
+                    let off = acc.append_states(g);
+                    connect_finals(&mut acc, last_start..n, s0 + off, false);
+                    last_start = n;
+                    if acc.len() > self.opts.max_states {
+                        return Err(self.too_large());
+                    }
+                }
+                alphabet.sort_unstable();
+                alphabet.dedup();
+                acc.alphabet = alphabet;
+                Ok(acc)
+            }
             Node::Chain(op, operands) => {
                 let mut acc = self.node(&operands[0], slots)?;
                 for o in &operands[1..] {
@@ -848,20 +875,26 @@ fn seq(mut r: Gen, s: Gen, cond: bool) -> Gen {
     let s0 = s.initial;
     let n = r.len();
     let off = r.append(s);
-    for q in 0..n {
+    connect_finals(&mut r, 0..n, s0 + off, cond);
+    r
+}
+
+/// Turns the final states in `range` into ε-edges to `to`: successes always, failures
+/// unless `only_success`. Bound states stay final.
+fn connect_finals(r: &mut Gen, range: std::ops::Range<usize>, to: u32, only_success: bool) {
+    for q in range {
         match r.status[q] {
             Some(Status::Success) => {
                 r.status[q] = None;
-                r.trans[q].push((EPS, s0 + off));
+                r.trans[q].push((EPS, to));
             }
-            Some(Status::Failure) if !cond => {
+            Some(Status::Failure) if !only_success => {
                 r.status[q] = None;
-                r.trans[q].push((EPS, s0 + off));
+                r.trans[q].push((EPS, to));
             }
             _ => {}
         }
     }
-    r
 }
 
 /// `R ;; S`: ε from `Fs_R` to `S`, from all of `F_S` back to `R`; only `Fu_R` stays final.

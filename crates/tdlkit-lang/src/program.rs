@@ -451,6 +451,7 @@ impl Program {
                     diags: &mut Vec::new(),
                     uses: Vec::new(),
                     declared: None,
+                    free_seen: HashSet::new(),
                 };
                 w.walk(
                     &self.tasks[ti].body.clone(),
@@ -476,6 +477,7 @@ impl Program {
                 diags: &mut diags,
                 uses: Vec::new(),
                 declared,
+                free_seen: HashSet::new(),
             };
             let mut free = Vec::new();
             let mut used_binds = HashSet::new();
@@ -1054,6 +1056,8 @@ struct Walker<'a> {
     uses: Vec<(Resolved, Span)>,
     /// The task's name and declared parameters, for `task T(p) = …` forms.
     declared: Option<(String, Vec<String>)>,
+    /// The free identifiers seen so far (a set beside the ordered list).
+    free_seen: HashSet<String>,
 }
 
 fn edit_distance(a: &str, b: &str) -> usize {
@@ -1143,7 +1147,7 @@ impl Walker<'_> {
             if let ArgKind::Ident(name) = &a.kind {
                 if let Some((_, bspan)) = bound.iter().rev().find(|(n, _)| n == name) {
                     used.insert(*bspan);
-                } else if !free.contains(name) {
+                } else if self.free_seen.insert(name.clone()) {
                     free.push(name.clone());
                     if report {
                         if let Some((tname, params)) = &self.declared {

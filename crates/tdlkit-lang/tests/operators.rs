@@ -1,0 +1,300 @@
+//! Each operator's construction pinned on small generators (statuses included), and the
+//! algebraic laws of SPEC §2 checked by property tests up to language equivalence, status
+//! by status.
+
+use proptest::prelude::*;
+use tdlkit_automata::{language_equal, Automaton, StateId, Status};
+use tdlkit_lang::compile::compile_by_status;
+use tdlkit_lang::{CompileOptions, Program};
+
+/// Two tiny processes: R does `a` (success) or `b` (failure); S does `c` or `d`. Both
+/// share `o` (a self-loop), so products show synchronisation.
+const RS: &str = "
+process R(x = 0) { shared o; initial r0; r0 -o-> r0; r0 -a-> rs; r0 -b-> rf; success rs; failure rf; }
+process S(x = 0) { shared o; initial s0; s0 -o-> s0; s0 -c-> ss; s0 -d-> sf; success ss; failure sf; }
+";
+
+/// A canonical listing: one line per transition, then the statuses.
+fn dump(a: &Automaton) -> String {
+    let mut out = String::new();
+    for s in 0..a.num_states() {
+        let s = StateId(s as u32);
+        let mut row: Vec<String> = a
+            .transitions_from(s)
+            .map(|(e, t)| format!("{} -{}-> {}", s.0, a.alphabet().name(e), t.0))
+            .collect();
+        row.sort();
+        for r in row {
+            out.push_str(&r);
+            out.push('\n');
+        }
+    }
+    for s in 0..a.num_states() {
+        if let Some(st) = a.status(StateId(s as u32)) {
+            out.push_str(&format!("{s}: {}\n", st.as_str()));
+        }
+    }
+    out
+}
+
+fn compiled(task: &str) -> Automaton {
+    let p = Program::from_source(&format!("{RS}\nT := {task};"), "ops.tdl");
+    assert!(
+        !p.has_errors(),
+        "{}",
+        p.render_diagnostics(Default::default())
+    );
+    p.compile(
+        Some("T"),
+        &CompileOptions {
+            copies: 2,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+    .automaton
+}
+
+#[test]
+fn sequential() {
+    assert_eq!(
+        dump(&compiled("R ; S")),
+        "0 -R1.a-> 1\n0 -R1.b-> 2\n0 -self.o-> 0\n1 -ε-> 3\n2 -ε-> 3\n3 -S1.c-> 4\n3 -S1.d-> 5\n3 -self.o-> 3\n4: success\n5: failure\n"
+    );
+}
+
+#[test]
+fn conditional() {
+    assert_eq!(
+        dump(&compiled("R : S")),
+        "0 -R1.a-> 1\n0 -R1.b-> 2\n0 -self.o-> 0\n1 -ε-> 3\n3 -S1.c-> 4\n3 -S1.d-> 5\n3 -self.o-> 3\n2: failure\n4: success\n5: failure\n"
+    );
+}
+
+#[test]
+fn parallel_with_withdrawal() {
+    // `o` needs both while both run; once R has ended, S takes `o` alone (withdrawal).
+    // The composite ends with the status of the component that ended last.
+    assert_eq!(
+        dump(&compiled("R || S")),
+        "0 -R1.a-> 1\n0 -R1.b-> 2\n0 -S1.c-> 3\n0 -S1.d-> 4\n0 -self.o-> 0\n\
+         1 -S1.c-> 5\n1 -S1.d-> 6\n1 -self.o-> 1\n\
+         2 -S1.c-> 5\n2 -S1.d-> 6\n2 -self.o-> 2\n\
+         3 -R1.a-> 5\n3 -R1.b-> 6\n3 -self.o-> 3\n\
+         4 -R1.a-> 5\n4 -R1.b-> 6\n4 -self.o-> 4\n\
+         5: success\n6: failure\n"
+    );
+}
+
+#[test]
+fn disabling() {
+    // Whoever ends first ends the composite, with its own status.
+    assert_eq!(
+        dump(&compiled("R # S")),
+        "0 -R1.a-> 1\n0 -R1.b-> 2\n0 -S1.c-> 1\n0 -S1.d-> 2\n0 -self.o-> 0\n1: success\n2: failure\n"
+    );
+}
+
+#[test]
+fn synchronous_recurrent() {
+    // After S ends (either way) R starts again; only R's failure ends it.
+    assert_eq!(
+        dump(&compiled("R<v> ;; S(v)")),
+        "0 -R1.a-> 1\n0 -R1.b-> 2\n0 -self.o-> 0\n1 -ε-> 3\n3 -S1.c-> 4\n3 -S1.d-> 5\n3 -self.o-> 3\n4 -ε-> 0\n5 -ε-> 0\n2: failure\n"
+    );
+}
+
+#[test]
+fn asynchronous_recurrent_with_two_slots() {
+    let a = compiled("R<v> :: S(v)");
+    let d = dump(&a);
+    // Slot-named copies of S.
+    for e in ["S1[1].c", "S1[2].c", "S1[1].d", "S1[2].d"] {
+        assert!(a.alphabet().id(e).is_some(), "{e}");
+    }
+    // R fails with no copy alive: failure at once.
+    assert!(d.contains("0 -R1.b-> "));
+    let statuses: Vec<Status> = (0..a.num_states())
+        .filter_map(|s| a.status(StateId(s as u32)))
+        .collect();
+    assert!(statuses.contains(&Status::Success));
+    assert!(statuses.contains(&Status::Failure));
+    // A third success of R while two copies run goes to the bound state.
+    assert!(statuses.contains(&Status::Bound));
+    insta::assert_snapshot!("async_rec_two_slots", d);
+}
+
+#[test]
+fn bound_state_is_terminal_through_operators() {
+    // A sequence after a bounded `::` never continues from the bound state.
+    let a = compiled("(R<v> :: S(v)) ; S");
+    for s in 0..a.num_states() {
+        let s = StateId(s as u32);
+        if a.status(s) == Some(Status::Bound) {
+            assert_eq!(a.transitions_from(s).count(), 0);
+        }
+    }
+    assert!((0..a.num_states()).any(|s| a.status(StateId(s as u32)) == Some(Status::Bound)));
+}
+
+#[test]
+fn provenance_names_live_instances_and_spans() {
+    let src = format!("{RS}\nT := R || S;");
+    let p = Program::from_source(&src, "ops.tdl");
+    let c = p.compile(Some("T"), &CompileOptions::default()).unwrap();
+    let init = c.automaton.initial().unwrap();
+    assert_eq!(c.describe_state(init), "R1:r0, S1:s0");
+    let live = c.active(init).unwrap();
+    assert_eq!(live.len(), 2);
+    let r = &c.instances[live[0].instance as usize];
+    assert_eq!(&src[r.span.start as usize..r.span.end as usize], "R");
+    assert_eq!(r.states[live[0].state as usize], "r0");
+    // Minimised automata have no provenance.
+    let m = p
+        .compile(
+            Some("T"),
+            &CompileOptions {
+                minimize: true,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+    assert!(!m.has_provenance());
+}
+
+// ---- laws ---------------------------------------------------------------------------------
+
+/// A random elementary process named `name`: states q0 (running) … qn, transitions from
+/// non-final states over `a`, `b`, shared `o` and ε; the last state is a failure.
+fn process_strategy(name: &'static str) -> impl Strategy<Value = String> {
+    (2usize..5)
+        .prop_flat_map(|n| {
+            let statuses = proptest::collection::vec(0u8..3, n - 1);
+            let trans = proptest::collection::vec((0..n, 0u8..4, 0..n), 1..7);
+            (Just(n), statuses, trans)
+        })
+        .prop_map(move |(n, statuses, trans)| {
+            // statuses[i] for q1..q(n-1): 0 running, 1 success, 2 failure; q(n-1) is failure.
+            let mut st = vec![0u8; n];
+            st[1..n].copy_from_slice(&statuses[..(n - 1)]);
+            st[n - 1] = 2;
+            let mut body = format!("process {name}(x = 0) {{ shared o; events a, b; initial q0; ");
+            // A guaranteed way to fail, so Fu is reachable.
+            body.push_str(&format!("q0 -b-> q{}; ", n - 1));
+            for (from, e, to) in trans {
+                if st[from] != 0 {
+                    continue;
+                }
+                let ev = ["a", "b", "o", "eps"][e as usize];
+                body.push_str(&format!("q{from} -{ev}-> q{to}; "));
+            }
+            for (i, s) in st.iter().enumerate() {
+                match s {
+                    1 => body.push_str(&format!("success q{i}; ")),
+                    2 => body.push_str(&format!("failure q{i}; ")),
+                    _ => {}
+                }
+            }
+            body.push('}');
+            body
+        })
+}
+
+fn by_status(procs: &str, task: &str) -> [Automaton; 3] {
+    let p = Program::from_source(&format!("{procs}\nT := {task};"), "law.tdl");
+    let errors: Vec<_> = p.diagnostics().iter().filter(|d| d.is_error()).collect();
+    assert!(
+        errors.is_empty(),
+        "{procs}\n{}",
+        p.render_diagnostics(Default::default())
+    );
+    compile_by_status(
+        &p,
+        Some("T"),
+        &CompileOptions {
+            copies: 2,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
+fn equivalent(procs: &str, x: &str, y: &str) -> bool {
+    let a = by_status(procs, x);
+    let b = by_status(procs, y);
+    (0..3).all(|i| language_equal(&a[i], &b[i]).unwrap())
+}
+
+fn three() -> impl Strategy<Value = String> {
+    (
+        process_strategy("P"),
+        process_strategy("Q"),
+        process_strategy("U"),
+    )
+        .prop_map(|(a, b, c)| format!("{a}\n{b}\n{c}"))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn seq_is_associative(procs in three()) {
+        prop_assert!(equivalent(&procs, "(P ; Q) ; U", "P ; (Q ; U)"));
+    }
+
+    #[test]
+    fn par_is_associative(procs in three()) {
+        prop_assert!(equivalent(&procs, "(P || Q) || U", "P || (Q || U)"));
+    }
+
+    #[test]
+    fn dis_is_associative(procs in three()) {
+        prop_assert!(equivalent(&procs, "(P # Q) # U", "P # (Q # U)"));
+    }
+
+    #[test]
+    fn par_is_commutative(procs in three()) {
+        // Distinct processes keep their instance names (P1, Q1) in either order.
+        prop_assert!(equivalent(&procs, "P || Q", "Q || P"));
+    }
+
+    #[test]
+    fn dis_is_commutative(procs in three()) {
+        prop_assert!(equivalent(&procs, "P # Q", "Q # P"));
+    }
+
+    #[test]
+    fn seq_has_the_statuses_of_its_right_operand(procs in three()) {
+        // Swapping R's success and failure changes nothing: `R ; S` ends as S ends.
+        let swapped = procs
+            .replace("success", "SWAP")
+            .replace("failure", "success")
+            .replace("SWAP", "failure");
+        // Keep only P swapped: rebuild Q and U from the original text.
+        let p_orig: Vec<&str> = procs.lines().collect();
+        let p_swapped: Vec<&str> = swapped.lines().collect();
+        let mixed = format!("{}\n{}\n{}", p_swapped[0], p_orig[1], p_orig[2]);
+        // A process without failure is an error; skip those draws.
+        let p = Program::from_source(&format!("{mixed}\nT := P ; Q;"), "law.tdl");
+        prop_assume!(!p.has_errors());
+        let a = by_status(&procs, "P ; Q");
+        let b = by_status(&mixed, "P ; Q");
+        prop_assert!(language_equal(&a[0], &b[0]).unwrap());
+        prop_assert!(language_equal(&a[1], &b[1]).unwrap());
+    }
+
+    #[test]
+    fn sync_recurrent_never_succeeds(procs in three()) {
+        let a = by_status(&procs, "P<v> ;; Q(v)");
+        let success = &a[0];
+        prop_assert!((0..success.num_states()).all(|s| success.status(StateId(s as u32)) != Some(Status::Success)));
+    }
+
+    #[test]
+    fn cond_fails_when_its_left_operand_fails(procs in three()) {
+        // Every failure trace of P is a failure trace of P : Q.
+        let p = by_status(&procs, "P");
+        let pq = by_status(&procs, "P<v> : Q(v)");
+        prop_assert!(tdlkit_automata::language_included(&p[1], &pq[1]).unwrap());
+    }
+}
