@@ -8,6 +8,9 @@ parsing text.
 
 from __future__ import annotations
 
+import json
+from typing import Any
+
 
 class TdlkitError(Exception):
     """Base class of every tdlkit error.
@@ -52,10 +55,39 @@ class TdlkitIOError(TdlkitError, OSError):
     """A file could not be read or written."""
 
 
+class TdlError(TdlkitError):
+    """A TDL program was rejected; carries the front end's diagnostics.
+
+    ``str(exc)`` is the rustc-like rendering (no colour); :meth:`diagnostics` gives the same
+    findings as data.
+    """
+
+    def __init__(self, message: str, *, diagnostics_json: str = "[]") -> None:
+        super().__init__(message)
+        self._diagnostics_json = diagnostics_json
+
+    def diagnostics(self) -> list[dict[str, Any]]:
+        """Each finding: ``severity``, ``code``, ``message``, ``file``, ``line``, ``col``,
+        ``labels``, ``notes``, ``help``."""
+        result: list[dict[str, Any]] = json.loads(self._diagnostics_json)
+        return result
+
+
+class TdlSyntaxError(TdlError, ValueError):
+    """The text is not TDL: bad bytes, an unknown character, a parse error."""
+
+
+class TdlCheckError(TdlError):
+    """The program parses but the checker or the compiler rejects it."""
+
+
 __all__ = [
     "AlphabetError",
     "AutomatonFormatError",
     "StateLimitError",
+    "TdlCheckError",
+    "TdlError",
+    "TdlSyntaxError",
     "TdlkitError",
     "TdlkitIOError",
 ]

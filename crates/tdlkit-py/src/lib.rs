@@ -9,6 +9,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+mod lang;
+
 use tdlkit_automata as engine;
 use tdlkit_automata::{Automaton, Config, ErrorKind, EventId, StateId};
 
@@ -56,7 +58,7 @@ pub struct PyAutomaton {
 }
 
 impl PyAutomaton {
-    fn wrap(inner: Automaton) -> Self {
+    pub(crate) fn wrap(inner: Automaton) -> Self {
         PyAutomaton { inner }
     }
 }
@@ -451,5 +453,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(deadlock_witness, m)?)?;
     m.add_function(wrap_pyfunction!(blocking_witness, m)?)?;
     m.add_function(wrap_pyfunction!(deadlocks, m)?)?;
+    lang::register(m)?;
     Ok(())
 }

@@ -1,0 +1,185 @@
+"""``tdl``: the command line of tdlkit.
+
+Every subcommand reads files, reports problems as rustc-like diagnostics (colour only on a
+terminal) or JSON, and exits 0 on success, 1 when the input has errors, 2 on misuse. No
+command prints a Python traceback for bad input, and no command leaves a half-written
+output file: outputs are written to a temporary name and renamed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+from typing import NoReturn
+
+import click
+
+from tdlkit import lang
+from tdlkit.automaton import _write_text
+from tdlkit.errors import TdlError, TdlkitError
+
+
+def _color(stream: object) -> bool:
+    isatty = getattr(stream, "isatty", None)
+    return bool(isatty and isatty()) and "NO_COLOR" not in os.environ
+
+
+def _fail(message: str, code: int = 1) -> NoReturn:
+    click.echo(f"error: {message}", err=True)
+    sys.exit(code)
+
+
+def _report_tdl_error(exc: TdlError) -> NoReturn:
+    click.echo(str(exc), err=True)
+    errors = sum(1 for d in exc.diagnostics() if d.get("severity") == "error")
+    click.echo(f"error: aborting due to {errors or 1} error(s)", err=True)
+    sys.exit(1)
+
+
+def _load(path: str) -> lang.Program:
+    try:
+        return lang.load(path, check=False)
+    except TdlkitError as exc:
+        _fail(str(exc))
+
+
+def _emit(text: str, out: str | None) -> None:
+    if out is None or out == "-":
+        click.echo(text, nl=not text.endswith("\n"))
+        return
+    try:
+        _write_text(out, text)
+    except TdlkitError as exc:
+        _fail(str(exc))
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="tdlkit", prog_name="tdl")
+def main() -> None:
+    """Robot tasks as process expressions: check, compile, draw, format."""
+
+
+@main.command()
+@click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text")
+def check(files: tuple[str, ...], fmt: str) -> None:
+    """Check TDL files: exit 0 if clean (warnings allowed), 1 on errors."""
+    failed = False
+    report: list[dict[str, object]] = []
+    for path in files:
+        prog = _load(path)
+        failed |= prog.has_errors
+        if fmt == "json":
+            report.append({"file": path, "diagnostics": prog.diagnostics()})
+            continue
+        text = prog.render_diagnostics(color=_color(sys.stderr))
+        if text:
+            click.echo(text, err=True)
+        counts = [d["severity"] for d in prog.diagnostics()]
+        errors, warnings = counts.count("error"), counts.count("warning")
+        status = "error" if errors else "ok"
+        tasks = ", ".join(t.name for t in prog.tasks) or "no tasks"
+        click.echo(f"{path}: {status} ({errors} error(s), {warnings} warning(s); tasks: {tasks})")
+    if fmt == "json":
+        click.echo(json.dumps(report if len(files) > 1 else report[0], indent=2))
+    sys.exit(1 if failed else 0)
+
+
+def _compiled(path: str, task: str | None, copies: int, minimize: bool) -> lang.Compiled:
+    prog = _load(path)
+    try:
+        return prog.task(task).compile(copies, minimize=minimize)
+    except TdlError as exc:
+        _report_tdl_error(exc)
+
+
+def _text_listing(c: lang.Compiled) -> str:
+    a = c.automaton
+    lines = [
+        f"task {c.task}: {a.num_states} states, {a.num_transitions} transitions, "
+        f"{len(a.event_names)} events",
+    ]
+    by_source: dict[int, list[tuple[str | None, int]]] = {}
+    for s, e, t in a.transitions():
+        by_source.setdefault(s, []).append((e, t))
+    for s in range(a.num_states):
+        mark = " (initial)" if s == a.initial else ""
+        lines.append(f"s{s}{mark}: {c.describe_state(s)}")
+        for e, t in by_source.get(s, []):
+            lines.append(f"    -{e if e is not None else 'ε'}-> s{t}")
+    return "\n".join(lines) + "\n"
+
+
+@main.command()
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("--task", default=None, help="The task to compile (optional with one task).")
+@click.option("--format", "fmt", type=click.Choice(["json", "dot", "gen", "text"]), default="json")
+@click.option("--copies", type=click.IntRange(1, 64), default=3, help="Bound k of `::` copies.")
+@click.option("--minimize", is_flag=True, help="Minimise the supervisor (keeps statuses).")
+@click.option("-o", "--output", "out", default=None, help="Write here instead of stdout.")
+def compile(
+    file: str, task: str | None, fmt: str, copies: int, minimize: bool, out: str | None
+) -> None:
+    """Compile a task into its supervisor automaton."""
+    c = _compiled(file, task, copies, minimize)
+    a = c.automaton
+    if fmt == "json":
+        text = a.to_json() + "\n"
+    elif fmt == "dot":
+        text = a.to_dot(c.task)
+    elif fmt == "gen":
+        try:
+            text = a.write_faudes(name=c.task)
+        except TdlkitError as exc:
+            _fail(f"{exc} (compile with --minimize to remove ε-transitions)")
+    else:
+        text = _text_listing(c)
+    _emit(text, out)
+
+
+@main.command()
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("--task", default=None)
+@click.option("--format", "fmt", type=click.Choice(["text", "dot"]), default="text")
+def tree(file: str, task: str | None, fmt: str) -> None:
+    """Print a task's parse tree: operators as nodes, elementary processes as leaves."""
+    prog = _load(file)
+    try:
+        t = prog.task(task)
+        _emit(t.tree("dot" if fmt == "dot" else "text"), None)
+    except TdlError as exc:
+        _report_tdl_error(exc)
+
+
+@main.command()
+@click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.option("--check", "check_only", is_flag=True, help="Exit 1 if a file is not formatted.")
+def fmt(files: tuple[str, ...], check_only: bool) -> None:
+    """Rewrite TDL files in the canonical layout (idempotent)."""
+    status = 0
+    for path in files:
+        try:
+            source = Path(path).read_bytes()
+        except OSError as exc:
+            _fail(f"{path}: {exc.strerror or exc}")
+        try:
+            formatted = lang.format_source(source, path)
+        except TdlError as exc:
+            click.echo(str(exc), err=True)
+            status = 1
+            continue
+        if formatted.encode("utf-8") == source:
+            continue
+        if check_only:
+            click.echo(f"{path}: not formatted", err=True)
+            status = 1
+        else:
+            _write_text(path, formatted)
+            click.echo(f"formatted {path}", err=True)
+    sys.exit(status)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,160 @@
+"""The ``tdl`` command line on real files: exit codes, outputs, diagnostics, no tracebacks."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from click.testing import CliRunner, Result
+
+from tdlkit import Automaton
+from tdlkit import automata as A
+from tdlkit.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+PAPER = ROOT / "examples" / "paper.tdl"
+
+
+def run(*args: str) -> Result:
+    return CliRunner().invoke(main, list(args), catch_exceptions=False)
+
+
+def test_check_accepts_the_paper_with_its_warning() -> None:
+    r = run("check", str(PAPER))
+    assert r.exit_code == 0, r.output
+    assert "0 error(s)" in r.output
+    assert "W0003" in r.output, "the multi-room task mixes ; and # without parentheses"
+
+
+def test_check_json_lists_diagnostics(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.tdl"
+    bad.write_text("Agent := Init ; Nope;\n")
+    r = run("check", "--format", "json", str(bad))
+    assert r.exit_code == 1
+    report = json.loads(r.stdout)
+    assert report["file"] == str(bad)
+    codes = [d["code"] for d in report["diagnostics"]]
+    assert "E0006" in codes
+    d = next(d for d in report["diagnostics"] if d["code"] == "E0006")
+    assert d["labels"][0]["line"] == 1 and d["labels"][0]["column"] == 17
+
+
+def test_check_errors_render_like_rustc(tmp_path: Path) -> None:
+    bad = tmp_path / "syntax.tdl"
+    bad.write_text("Agent := Init ;\n  (Bumper # ;\n")
+    r = run("check", str(bad))
+    assert r.exit_code == 1
+    assert f"{bad}:2:" in r.output
+    assert "^" in r.output and "error[E0004]" in r.output
+    assert "\x1b[" not in r.output, "no colour when not on a terminal"
+
+
+def test_check_missing_file_is_an_error_not_a_traceback(tmp_path: Path) -> None:
+    r = run("check", str(tmp_path / "missing.tdl"))
+    assert r.exit_code == 1
+    assert "Traceback" not in r.output and "missing.tdl" in r.output
+
+
+def test_compile_json_matches_the_python_api(tmp_path: Path) -> None:
+    out = tmp_path / "agent.json"
+    r = run("compile", str(PAPER), "--task", "Agent", "-o", str(out))
+    assert r.exit_code == 0, r.output
+    a = Automaton.read_json(out)
+    import tdlkit
+
+    b = tdlkit.load(PAPER).task("Agent").compile().automaton
+    assert a == b
+    events = {e["name"]: e for e in a.events}
+    assert events["Init1.start"]["controllable"] is True
+    assert events["Init1.start"]["instance"] == "Init1"
+    assert any(e["scope"] == "shared" for e in a.events)
+
+
+def test_compile_without_task_lists_the_tasks() -> None:
+    r = run("compile", str(PAPER))
+    assert r.exit_code == 1
+    assert "E0019" in r.output and "MultiRoom" in r.output
+
+
+def test_compile_copies_change_the_bound(tmp_path: Path) -> None:
+    sizes = []
+    for k in ("1", "2"):
+        r = run("compile", str(PAPER), "--task", "MultiRoom", "--copies", k)
+        assert r.exit_code == 0, r.output
+        sizes.append(json.loads(r.stdout)["states"])
+    assert sizes[0] < sizes[1]
+
+
+def test_compile_minimized_gen_is_read_by_the_engine(tmp_path: Path) -> None:
+    out = tmp_path / "agent.gen"
+    r = run(
+        "compile", str(PAPER), "--task", "Agent", "--minimize", "--format", "gen", "-o", str(out)
+    )
+    assert r.exit_code == 0, r.output
+    g = Automaton.read_faudes(out)
+    full = Automaton.from_json(run("compile", str(PAPER), "--task", "Agent").stdout)
+    assert A.language_equal(g, A.determinize(full))
+
+
+def test_compile_gen_with_epsilon_fails_cleanly(tmp_path: Path) -> None:
+    out = tmp_path / "x.gen"
+    r = run("compile", str(PAPER), "--task", "Sequential", "--format", "gen", "-o", str(out))
+    assert r.exit_code == 1
+    assert "--minimize" in r.output
+    assert not out.exists()
+
+
+def test_compile_dot_and_text() -> None:
+    r = run("compile", str(PAPER), "--task", "GoToDetect", "--format", "dot")
+    assert r.exit_code == 0 and r.stdout.lstrip().startswith("digraph")
+    r = run("compile", str(PAPER), "--task", "GoToDetect", "--format", "text")
+    assert r.exit_code == 0
+    assert "(initial)" in r.stdout and "GoTo1:" in r.stdout
+
+
+def test_tree_prints_the_figure_6_shape() -> None:
+    r = run("tree", str(PAPER), "--task", "March")
+    assert r.exit_code == 0, r.output
+    lines = r.stdout.splitlines()
+    assert lines[0].strip() == "#"
+    assert sum("#" in ln for ln in lines) == 3
+    for leaf in ("GoTo_A", "Detect_A", "GoTo_B", "Detect_B"):
+        assert leaf in r.stdout
+    dot = run("tree", str(PAPER), "--task", "March", "--format", "dot")
+    assert dot.exit_code == 0 and "digraph" in dot.stdout
+
+
+def test_fmt_rewrites_and_is_idempotent(tmp_path: Path) -> None:
+    f = tmp_path / "t.tdl"
+    f.write_text("Agent:=Init;(Bumper#(Plan<goal>;(GoTo(goal)#Detect)));\n")
+    assert run("fmt", "--check", str(f)).exit_code == 1
+    assert run("fmt", str(f)).exit_code == 0
+    once = f.read_text()
+    assert run("fmt", "--check", str(f)).exit_code == 0
+    assert run("fmt", str(f)).exit_code == 0 and f.read_text() == once
+    import tdlkit
+
+    before = tdlkit.parse("Agent:=Init;(Bumper#(Plan<goal>;(GoTo(goal)#Detect)));").task()
+    after = tdlkit.parse(once).task()
+    assert before.compile().automaton == after.compile().automaton
+
+
+def test_fmt_refuses_broken_files_and_keeps_them(tmp_path: Path) -> None:
+    f = tmp_path / "broken.tdl"
+    f.write_text("Agent := (Init ;\n")
+    r = run("fmt", str(f))
+    assert r.exit_code == 1 and "error[" in r.output
+    assert f.read_text() == "Agent := (Init ;\n"
+
+
+def test_console_script_runs_as_a_program() -> None:
+    exe = str(Path(sys.executable).parent / "tdl")
+    assert Path(exe).exists(), "the package installs the `tdl` console script"
+    p = subprocess.run([exe, "check", str(PAPER)], capture_output=True, text=True, check=False)
+    assert p.returncode == 0, p.stderr
+    p = subprocess.run(
+        [exe, "check", "/nonexistent.tdl"], capture_output=True, text=True, check=False
+    )
+    assert p.returncode == 1 and "Traceback" not in p.stderr
