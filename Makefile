@@ -19,12 +19,13 @@ $(STAMP): pyproject.toml | $(PY)
 develop: $(STAMP)
 	$(VENV)/bin/maturin develop --release --quiet
 
-lint: $(STAMP)
+lint: develop
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets --release -- -D warnings
 	$(VENV)/bin/ruff check python tests bench
 	$(VENV)/bin/ruff format --check python tests bench
 	$(VENV)/bin/mypy
+	$(VENV)/bin/python -m mypy.stubtest tdlkit._core
 
 rust-test:
 	cargo test --workspace --release

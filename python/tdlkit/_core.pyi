@@ -3,10 +3,39 @@
 Use the documented facade (:mod:`tdlkit`, :mod:`tdlkit.automata`) instead of this module.
 """
 
-from typing import Any
+from typing import Any, final
+
+from typing_extensions import disjoint_base
 
 __version__: str
+__all__ = [
+    "Automaton",
+    "Compiled",
+    "Program",
+    "__version__",
+    "accessible",
+    "blocking_witness",
+    "coaccessible",
+    "controllability_violation",
+    "deadlock_witness",
+    "deadlocks",
+    "determinize",
+    "format_source",
+    "inverse_project",
+    "is_controllable",
+    "is_nonblocking",
+    "language_counterexample",
+    "language_equal",
+    "language_included",
+    "minimize",
+    "product",
+    "project",
+    "supcon",
+    "trim",
+]
 
+@final
+@disjoint_base
 class Automaton:
     @staticmethod
     def from_json(text: str, path: str | None = None) -> Automaton: ...
@@ -36,7 +65,7 @@ class Automaton:
     def transitions(self) -> list[tuple[int, str | None, int]]: ...
     def status(self, state: int) -> str | None: ...
     def is_deterministic(self) -> bool: ...
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, value: object, /) -> bool: ...
 
 def product(components: list[Automaton], max_states: int | None = None) -> Automaton: ...
 def supcon(plant: Automaton, spec: Automaton, max_states: int | None = None) -> Automaton: ...
@@ -57,6 +86,8 @@ def deadlock_witness(a: Automaton) -> tuple[int, list[str]] | None: ...
 def blocking_witness(a: Automaton) -> tuple[int, list[str]] | None: ...
 def deadlocks(a: Automaton) -> list[int]: ...
 
+@final
+@disjoint_base
 class Compiled:
     @property
     def task(self) -> str: ...
@@ -67,6 +98,8 @@ class Compiled:
     def has_provenance(self) -> bool: ...
     def describe_state(self, state: int) -> str: ...
 
+@final
+@disjoint_base
 class Program:
     @staticmethod
     def load(path: str) -> Program: ...
