@@ -5,8 +5,6 @@ Use the documented facade (:mod:`tdlkit`, :mod:`tdlkit.automata`) instead of thi
 
 from typing import Any, final
 
-from typing_extensions import disjoint_base
-
 __version__: str
 __all__ = [
     "Automaton",
@@ -35,7 +33,6 @@ __all__ = [
 ]
 
 @final
-@disjoint_base
 class Automaton:
     @staticmethod
     def from_json(text: str, path: str | None = None) -> Automaton: ...
@@ -87,7 +84,6 @@ def blocking_witness(a: Automaton) -> tuple[int, list[str]] | None: ...
 def deadlocks(a: Automaton) -> list[int]: ...
 
 @final
-@disjoint_base
 class Compiled:
     @property
     def task(self) -> str: ...
@@ -99,7 +95,6 @@ class Compiled:
     def describe_state(self, state: int) -> str: ...
 
 @final
-@disjoint_base
 class Program:
     @staticmethod
     def load(path: str) -> Program: ...
