@@ -664,13 +664,13 @@ impl Compiler<'_> {
         };
         let mut term = Terminals::default();
         let mut index: FxHashMap<Box<[u32]>, u32> = FxHashMap::default();
-        let mut queue: Vec<Box<[u32]>> = Vec::new();
+        let mut queue: Vec<(u32, Box<[u32]>)> = Vec::new();
         // A tuple is [r, slot_1, …, slot_k]. `terminated` lists the statuses of the
         // components that terminated in the move, `spawn` whether R succeeded.
         let resolve = |g: &mut Gen,
                        term: &mut Terminals,
                        index: &mut FxHashMap<Box<[u32]>, u32>,
-                       queue: &mut Vec<Box<[u32]>>,
+                       queue: &mut Vec<(u32, Box<[u32]>)>,
                        mut t: Vec<u32>,
                        r_moved: bool,
                        moved_slots: &[usize]|
@@ -719,10 +719,10 @@ impl Compiler<'_> {
             if r_over && t[1..].iter().all(|&q| q == EMPTY) {
                 return term.get(g, done.unwrap_or(Status::Failure));
             }
-            let key: Box<[u32]> = t.into_boxed_slice();
-            if let Some(&id) = index.get(&key) {
+            if let Some(&id) = index.get(t.as_slice()) {
                 return id;
             }
+            let key: Box<[u32]> = t.into_boxed_slice();
             let mut prov: Vec<Active> = r.prov[key[0] as usize].to_vec();
             for j in 0..k {
                 if key[j + 1] != EMPTY {
@@ -731,7 +731,7 @@ impl Compiler<'_> {
             }
             let id = g.add(None, prov.into_boxed_slice());
             index.insert(key.clone(), id);
-            queue.push(key);
+            queue.push((id, key));
             id
         };
         let mut init = vec![EMPTY; k + 1];
@@ -741,9 +741,8 @@ impl Compiler<'_> {
         // (it is the same as R having just moved there).
         let mut head = 0;
         while head < queue.len() {
-            let key = queue[head].clone();
+            let (from, key) = std::mem::take(&mut queue[head]);
             head += 1;
-            let from = index[&key];
             let r_live = r.status[key[0] as usize].is_none();
             let mut out: Vec<(u32, u32)> = Vec::new();
             // ε moves, one component at a time.
@@ -1030,15 +1029,15 @@ fn compile_node(
         },
         instances: Vec::new(),
     };
-    let g = accessible(c.node(tree, &[])?);
-    let (automaton, provenance) = to_automaton(&c.events.infos, &g, None).map_err(|e| {
+    let mut g = accessible(c.node(tree, &[])?);
+    let automaton = to_automaton(&c.events.infos, &g, None).map_err(|e| {
         Diagnostic::error(codes::TOO_LARGE, format!("cannot build the automaton: {e}"))
     })?;
     let mut compiled = Compiled {
         task: name.to_owned(),
         automaton,
         instances: c.instances,
-        provenance: Some(provenance),
+        provenance: Some(std::mem::take(&mut g.prov)),
     };
     if opts.minimize {
         let cfg = tdlkit_automata::Config {
@@ -1062,7 +1061,7 @@ fn to_automaton(
     infos: &[EventInfo],
     g: &Gen,
     marked: Option<Status>,
-) -> Result<(Automaton, Provenance), tdlkit_automata::Error> {
+) -> Result<Automaton, tdlkit_automata::Error> {
     let mut alpha = Alphabet::new();
     let mut map = vec![EventId::EPSILON; infos.len()];
     for &e in &g.alphabet {
@@ -1094,7 +1093,7 @@ fn to_automaton(
             }
         }
     }
-    Ok((b.build()?, g.prov.clone()))
+    b.build()
 }
 
 /// Per-state lists of live instances.
@@ -1136,14 +1135,8 @@ pub fn compile_by_status(
     };
     let g = accessible(c.node(&tree, &[]).map_err(|d| vec![d])?);
     let err = |e: tdlkit_automata::Error| vec![Diagnostic::error(codes::TOO_LARGE, e.to_string())];
-    let a = to_automaton(&c.events.infos, &g, Some(Status::Success))
-        .map_err(err)?
-        .0;
-    let b = to_automaton(&c.events.infos, &g, Some(Status::Failure))
-        .map_err(err)?
-        .0;
-    let d = to_automaton(&c.events.infos, &g, Some(Status::Bound))
-        .map_err(err)?
-        .0;
+    let a = to_automaton(&c.events.infos, &g, Some(Status::Success)).map_err(err)?;
+    let b = to_automaton(&c.events.infos, &g, Some(Status::Failure)).map_err(err)?;
+    let d = to_automaton(&c.events.infos, &g, Some(Status::Bound)).map_err(err)?;
     Ok([a, b, d])
 }
