@@ -1,0 +1,443 @@
+//! GoTo, Explore and Follow: motion by an artificial potential field.
+//!
+//! The field is a unit attraction towards the goal plus, for every obstacle point within
+//! the influence distance `ρ0` of the footprint, a repulsion
+//! `η (1/ρ − 1/ρ0) / ρ²` (Khatib), `ρ` the point's distance from the footprint. The
+//! obstacle points are the agent's [`crate::ObstacleMemory`] (what Detect reported through
+//! `obst`), the known map's surfaces (`use_map`, default on) and the `obstacles`
+//! parameter. A tangential term of the same size as the repulsion, turned towards the
+//! goal's side, slides the robot around an obstacle instead of stopping in front of it
+//! (the classic local-minimum fix). The base turns towards the field direction and drives
+//! at a speed that falls with the heading error and near the goal.
+
+use super::{point_param, Behaviour, BehaviourError, Observation, Params, Step, Value};
+use crate::geom::{wrap_angle, Vec2};
+use crate::sim::Command;
+
+/// Settings shared by the field-following behaviours.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Field {
+    pub influence: f64,
+    pub eta: f64,
+    pub use_map: bool,
+    pub speed: Option<f64>,
+    pub extra: Vec<(Vec2, f64)>,
+    side: f64,
+}
+
+impl Default for Field {
+    fn default() -> Self {
+        Field {
+            influence: 1.0,
+            eta: 0.04,
+            use_map: true,
+            speed: None,
+            extra: Vec::new(),
+            side: 0.0,
+        }
+    }
+}
+
+impl Field {
+    pub fn configure(
+        &mut self,
+        name: &str,
+        p: &Params,
+        obstacles_pos: Option<usize>,
+    ) -> Result<(), BehaviourError> {
+        self.influence = p.number(name, "influence", 1.0)?;
+        self.eta = p.number(name, "eta", 0.04)?;
+        self.speed = p
+            .named("speed")
+            .map(|_| p.number(name, "speed", 0.0))
+            .transpose()?;
+        self.use_map = !matches!(p.named("use_map"), Some(Value::Number(x)) if *x == 0.0);
+        self.extra.clear();
+        self.side = 0.0;
+        if let Some(pos) = obstacles_pos {
+            if let Some(v) = p.get("obstacles", pos) {
+                self.extra = obstacle_list(name, v)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The repulsive vector at `p` and the smallest clearance seen.
+    fn repulsion(&self, obs: &Observation<'_>, p: Vec2, radius: f64) -> (Vec2, f64) {
+        let rho0 = self.influence;
+        let mut f = Vec2::ZERO;
+        let mut min_rho = f64::INFINITY;
+        let mut add = |q: Vec2, r: f64| {
+            let away = p - q;
+            let d = away.norm();
+            let rho = (d - radius - r).max(0.05);
+            min_rho = min_rho.min(rho);
+            if rho < rho0 && d > 0.0 {
+                let mag = self.eta * (1.0 / rho - 1.0 / rho0) / (rho * rho);
+                f += away * (mag / d);
+            }
+        };
+        for q in obs
+            .obstacles
+            .near(p, radius + rho0 + obs.obstacles.cell_size())
+        {
+            add(q, 0.0);
+        }
+        for &(q, r) in &self.extra {
+            add(q, r);
+        }
+        if self.use_map {
+            for s in obs.map.segments() {
+                let q = s.closest_point(p);
+                if q.dist(p) < radius + rho0 {
+                    add(q, 0.0);
+                }
+            }
+            for c in obs.map.circles() {
+                add(c.c, c.r);
+            }
+        }
+        let n = f.norm();
+        if n > 4.0 {
+            f = f * (4.0 / n);
+        }
+        (f, min_rho)
+    }
+
+    /// The command that follows the field towards `goal` (or along `heading` when `goal`
+    /// is `None`).
+    pub fn command(
+        &mut self,
+        obs: &Observation<'_>,
+        goal: Option<Vec2>,
+        heading: Vec2,
+        slow_radius: f64,
+    ) -> Command {
+        let pose = obs.odom();
+        let p = pose.position();
+        let drive = &obs.platform.drive;
+        let (attract, dist) = match goal {
+            Some(g) => ((g - p).normalized(), g.dist(p)),
+            None => (heading, f64::INFINITY),
+        };
+        let (rep, min_rho) = self.repulsion(obs, p, drive.radius);
+        let rn = rep.norm();
+        let mut f = attract + rep;
+        if rn > 1e-6 {
+            if self.side == 0.0 || rn < 0.05 {
+                let s = rep.perp().dot(attract);
+                self.side = if s >= 0.0 { 1.0 } else { -1.0 };
+            }
+            f += rep.perp() * self.side;
+        } else {
+            self.side = 0.0;
+        }
+        let want = f.angle();
+        let err = wrap_angle(want - pose.theta);
+        let vmax = self.speed.unwrap_or(drive.max_speed).min(drive.max_speed);
+        let near_goal = (dist / slow_radius).min(1.0);
+        let near_obst = (min_rho / self.influence).clamp(0.3, 1.0);
+        let v = vmax * err.cos().max(0.0).powi(2) * near_goal * near_obst;
+        let w = (2.0 * err).clamp(-drive.max_turn_rate, drive.max_turn_rate);
+        Command::new(v, w)
+    }
+}
+
+fn obstacle_list(name: &str, v: &Value) -> Result<Vec<(Vec2, f64)>, BehaviourError> {
+    match v {
+        Value::None => Ok(Vec::new()),
+        Value::Text(t) if t == "none" => Ok(Vec::new()),
+        Value::Point(p) => Ok(vec![(*p, 0.0)]),
+        Value::Path(ps) => Ok(ps.iter().map(|&p| (p, 0.0)).collect()),
+        Value::List(xs) => {
+            let mut out = Vec::new();
+            for x in xs {
+                match x {
+                    // (x, y, radius)
+                    Value::List(t) if t.len() == 3 => {
+                        match (t[0].as_number(), t[1].as_number(), t[2].as_number()) {
+                            (Some(a), Some(b), Some(r)) => out.push((Vec2::new(a, b), r)),
+                            _ => {
+                                return Err(BehaviourError::bad_parameter(
+                                    name,
+                                    "obstacles",
+                                    format!("bad obstacle {x}"),
+                                ))
+                            }
+                        }
+                    }
+                    _ => out.push((point_param(name, "obstacles", x)?, 0.0)),
+                }
+            }
+            Ok(out)
+        }
+        _ => Err(BehaviourError::bad_parameter(
+            name,
+            "obstacles",
+            format!("expected a list of points, got {v}"),
+        )),
+    }
+}
+
+/// Progress watchdog: fails after `limit` seconds without improving by 0.1 m.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct Progress {
+    best: f64,
+    since: f64,
+}
+
+impl Progress {
+    pub fn reset(&mut self) {
+        self.best = f64::INFINITY;
+        self.since = 0.0;
+    }
+    /// Feeds the current distance still to go; returns how long there has been no progress.
+    pub fn update(&mut self, remaining: f64, dt: f64) -> f64 {
+        if remaining < self.best - 0.1 {
+            self.best = remaining;
+            self.since = 0.0;
+        } else {
+            self.since += dt;
+        }
+        self.since
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum GoalSpec {
+    Point(Vec2),
+    Heading,
+}
+
+/// `GoTo(goal, obstacles)`: drives to `goal` (odometry frame) by the potential field.
+///
+/// * `at_goal` when within `tolerance` (default 0.2 m); returns the odometry pose.
+/// * `goal_in_obstacle` when a reported or known obstacle lies within 0.8 radius of the
+///   goal, or when stuck (no 0.1 m of progress for `stuck_time`, default 30 s; the note
+///   says which).
+/// * `platform_failure` when the drive reports a fault.
+///
+/// `goal = "heading"` (the prelude's default) drives along the heading at the start for
+/// `distance` metres (default 10), then reports `at_goal`. Named options: `tolerance`,
+/// `stuck_time`, `distance`, `speed`, `influence`, `eta`, `use_map` (0 to ignore the map).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GoTo {
+    goal: Option<GoalSpec>,
+    target: Option<Vec2>,
+    heading: Vec2,
+    tolerance: f64,
+    stuck_time: f64,
+    distance: f64,
+    field: Field,
+    progress: Progress,
+    done: bool,
+}
+
+impl Behaviour for GoTo {
+    fn name(&self) -> &'static str {
+        "GoTo"
+    }
+    fn events(&self) -> &'static [&'static str] {
+        &["at_goal", "goal_in_obstacle", "platform_failure"]
+    }
+    fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
+        self.goal = Some(match p.get("goal", 0) {
+            None | Some(Value::None) => GoalSpec::Heading,
+            Some(Value::Text(t)) if t == "heading" => GoalSpec::Heading,
+            Some(v) => GoalSpec::Point(point_param("GoTo", "goal", v)?),
+        });
+        self.field.configure("GoTo", p, Some(1))?;
+        self.tolerance = p.number("GoTo", "tolerance", 0.2)?;
+        self.stuck_time = p.number("GoTo", "stuck_time", 30.0)?;
+        self.distance = p.number("GoTo", "distance", 10.0)?;
+        self.target = None;
+        self.progress.reset();
+        self.done = false;
+        Ok(())
+    }
+    fn step(&mut self, obs: &Observation<'_>, dt: f64) -> Step {
+        if self.done || self.goal.is_none() {
+            return Step::default();
+        }
+        let pose = obs.odom();
+        let target = *self.target.get_or_insert_with(|| match self.goal {
+            Some(GoalSpec::Point(g)) => g,
+            _ => pose.position() + pose.heading() * self.distance,
+        });
+        if self.heading == Vec2::ZERO || self.progress.best.is_infinite() {
+            self.heading = (target - pose.position()).normalized();
+        }
+        if obs.frame.drive_fault {
+            self.done = true;
+            return Step::terminal("platform_failure").with_note("drive fault");
+        }
+        let dist = target.dist(pose.position());
+        if dist <= self.tolerance {
+            self.done = true;
+            return Step::terminal("at_goal").with_values(vec![Value::Pose(pose)]);
+        }
+        let r = obs.platform.drive.radius;
+        if obs.obstacles.any_within(target, 0.8 * r) || obs.map.occupied(target, 0.5 * r) {
+            self.done = true;
+            return Step::terminal("goal_in_obstacle").with_note("an obstacle covers the goal");
+        }
+        let stalled = self.progress.update(dist, dt);
+        if stalled > self.stuck_time {
+            self.done = true;
+            return Step::terminal("goal_in_obstacle")
+                .with_note(format!("stuck: no progress for {:.0} s", self.stuck_time));
+        }
+        Step::drive(self.field.command(obs, Some(target), self.heading, 0.6))
+    }
+    fn stop(&mut self) {
+        self.done = true;
+    }
+}
+
+/// `Explore`: GoTo without a goal — along the heading it had when started, around
+/// obstacles. `area_explored` after `distance` metres (default 15) or when blocked (no
+/// progress along the heading for `stuck_time`, default 10 s: the free space that way is
+/// explored); `platform_failure` on a drive fault.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Explore {
+    origin: Option<(Vec2, Vec2)>,
+    distance: f64,
+    stuck_time: f64,
+    field: Field,
+    progress: Progress,
+    done: bool,
+    started: bool,
+}
+
+impl Behaviour for Explore {
+    fn name(&self) -> &'static str {
+        "Explore"
+    }
+    fn events(&self) -> &'static [&'static str] {
+        &["area_explored", "platform_failure"]
+    }
+    fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
+        self.field.configure("Explore", p, None)?;
+        self.distance = p.number("Explore", "distance", 15.0)?;
+        self.stuck_time = p.number("Explore", "stuck_time", 10.0)?;
+        self.origin = None;
+        self.progress.reset();
+        self.done = false;
+        self.started = true;
+        Ok(())
+    }
+    fn step(&mut self, obs: &Observation<'_>, dt: f64) -> Step {
+        if self.done || !self.started {
+            return Step::default();
+        }
+        let pose = obs.odom();
+        let (o, h) = *self.origin.get_or_insert((pose.position(), pose.heading()));
+        if obs.frame.drive_fault {
+            self.done = true;
+            return Step::terminal("platform_failure").with_note("drive fault");
+        }
+        let along = (pose.position() - o).dot(h);
+        if along >= self.distance {
+            self.done = true;
+            return Step::terminal("area_explored").with_values(vec![Value::Pose(pose)]);
+        }
+        if self.progress.update(self.distance - along, dt) > self.stuck_time {
+            self.done = true;
+            return Step::terminal("area_explored")
+                .with_note("blocked ahead")
+                .with_values(vec![Value::Pose(pose)]);
+        }
+        Step::drive(self.field.command(obs, None, h, 1.0))
+    }
+    fn stop(&mut self) {
+        self.done = true;
+    }
+}
+
+/// `Follow(leader)`: keeps `distance` (default 1.0 m) behind the agent `leader`, avoiding
+/// obstacles by the same field. `leader_stopped` when the leader has stood still for
+/// `stop_time` (default 3 s) and the follower is in place; `leader_lost` when the leader is
+/// not reported, or farther than `max_range` (default 10 m), for `lost_time` (default 2 s).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Follow {
+    leader: String,
+    distance: f64,
+    stop_time: f64,
+    lost_time: f64,
+    max_range: f64,
+    still: f64,
+    lost: f64,
+    field: Field,
+    done: bool,
+}
+
+impl Behaviour for Follow {
+    fn name(&self) -> &'static str {
+        "Follow"
+    }
+    fn events(&self) -> &'static [&'static str] {
+        &["leader_stopped", "leader_lost"]
+    }
+    fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
+        self.leader = match p.get("leader", 0) {
+            Some(Value::Text(t)) => t.clone(),
+            other => {
+                return Err(BehaviourError::bad_parameter(
+                    "Follow",
+                    "leader",
+                    format!(
+                        "expected an agent name, got {}",
+                        other.cloned().unwrap_or(Value::None)
+                    ),
+                ))
+            }
+        };
+        self.field.configure("Follow", p, None)?;
+        self.distance = p.number("Follow", "distance", 1.0)?;
+        self.stop_time = p.number("Follow", "stop_time", 3.0)?;
+        self.lost_time = p.number("Follow", "lost_time", 2.0)?;
+        self.max_range = p.number("Follow", "max_range", 10.0)?;
+        self.still = 0.0;
+        self.lost = 0.0;
+        self.done = false;
+        Ok(())
+    }
+    fn step(&mut self, obs: &Observation<'_>, dt: f64) -> Step {
+        if self.done || self.leader.is_empty() {
+            return Step::default();
+        }
+        let me = obs.odom();
+        let leader = obs.agents.iter().find(|a| a.name == self.leader);
+        let Some(l) = leader.filter(|l| l.pose.position().dist(me.position()) <= self.max_range)
+        else {
+            self.lost += dt;
+            if self.lost > self.lost_time {
+                self.done = true;
+                return Step::terminal("leader_lost")
+                    .with_note(format!("no report of `{}`", self.leader));
+            }
+            return Step::drive(Command::STOP);
+        };
+        self.lost = 0.0;
+        let target = l.pose.position() - l.pose.heading() * self.distance;
+        let in_place = target.dist(me.position()) < 0.5;
+        if l.speed.abs() < 0.01 {
+            self.still += dt;
+        } else {
+            self.still = 0.0;
+        }
+        if self.still >= self.stop_time && in_place {
+            self.done = true;
+            return Step::terminal("leader_stopped").with_values(vec![Value::Pose(me)]);
+        }
+        if in_place {
+            let err = wrap_angle(l.pose.theta - me.theta);
+            return Step::drive(Command::new(l.speed.max(0.0), 1.5 * err));
+        }
+        let goal_dir = (target - me.position()).normalized();
+        Step::drive(self.field.command(obs, Some(target), goal_dir, 1.0))
+    }
+    fn stop(&mut self) {
+        self.done = true;
+    }
+}

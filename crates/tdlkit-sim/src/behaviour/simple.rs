@@ -1,0 +1,200 @@
+//! Init, Bumper and Detect.
+
+use super::{Behaviour, BehaviourError, Observation, Params, Step, Value};
+use crate::geom::Vec2;
+use crate::sim::{Command, Priority};
+
+/// `Init`: start-up and self-calibration. Holds the base still for the platform's
+/// `init_time` (or the named `duration`), then reports `robot_active`, or `robot_failure`
+/// when the drive or the sensors report a fault.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Init {
+    elapsed: f64,
+    duration: Option<f64>,
+    running: bool,
+}
+
+impl Behaviour for Init {
+    fn name(&self) -> &'static str {
+        "Init"
+    }
+    fn events(&self) -> &'static [&'static str] {
+        &["robot_active", "robot_failure"]
+    }
+    fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
+        self.duration = p
+            .named("duration")
+            .map(|_| p.number("Init", "duration", 1.0))
+            .transpose()?;
+        self.elapsed = 0.0;
+        self.running = true;
+        Ok(())
+    }
+    fn step(&mut self, obs: &Observation<'_>, dt: f64) -> Step {
+        if !self.running {
+            return Step::default();
+        }
+        if obs.frame.drive_fault || obs.frame.sensor_fault {
+            self.running = false;
+            let what = if obs.frame.drive_fault {
+                "drive"
+            } else {
+                "sensors"
+            };
+            return Step::terminal("robot_failure")
+                .with_note(format!("{what} failed the self-test"));
+        }
+        self.elapsed += dt;
+        if self.elapsed + 1e-9 >= self.duration.unwrap_or(obs.platform.init_time) {
+            self.running = false;
+            return Step::terminal("robot_active").with_values(vec![Value::Pose(obs.odom())]);
+        }
+        Step::drive(Command::STOP)
+    }
+    fn stop(&mut self) {
+        self.running = false;
+    }
+}
+
+/// `Bumper`: monitors the bumper switch (or, on a platform without one, a low-level sonar
+/// loop: a front reading under `sonar_distance`, default 0.2 m). On contact it reports
+/// `collision`, commands a stop at reflex priority and terminates.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Bumper {
+    sonar_distance: f64,
+    running: bool,
+}
+
+impl Behaviour for Bumper {
+    fn name(&self) -> &'static str {
+        "Bumper"
+    }
+    fn events(&self) -> &'static [&'static str] {
+        &["collision"]
+    }
+    fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
+        self.sonar_distance = p.number("Bumper", "sonar_distance", 0.2)?;
+        self.running = true;
+        Ok(())
+    }
+    fn step(&mut self, obs: &Observation<'_>, _dt: f64) -> Step {
+        if !self.running {
+            return Step::default();
+        }
+        let mut hit = obs.frame.bumper;
+        if !obs.platform.bumper {
+            if let Some(cfg) = &obs.platform.sonar {
+                hit = obs.frame.sonar.iter().zip(&cfg.transducers).any(|(r, t)| {
+                    r.echo
+                        && r.range <= self.sonar_distance
+                        && t.pose.theta.abs() < 60f64.to_radians()
+                });
+            }
+        }
+        if hit {
+            self.running = false;
+            let mut s = Step::terminal("collision").with_values(vec![Value::Pose(obs.odom())]);
+            s.command = Some(Command {
+                v: 0.0,
+                w: 0.0,
+                priority: Priority::Reflex,
+            });
+            return s;
+        }
+        Step::default()
+    }
+    fn stop(&mut self) {
+        self.running = false;
+    }
+}
+
+/// Which sensors Detect uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+enum Source {
+    #[default]
+    All,
+    Sonar,
+    Stereo,
+}
+
+/// `Detect`: reports `obst` when an obstacle is on the path, i.e. a detected point lies in
+/// the corridor ahead (`look_ahead`, default 2.5 m; half-width the footprint radius plus
+/// `margin`, default 0.3 m). The event carries every point detected this tick
+/// ([`Step::obstacles`], odometry frame): stereo cells and sonar echoes closer than
+/// `sonar_range` (default 3 m). `source = "sonar"` or `"stereo"` restricts the sensors
+/// (default: all the platform has). `sensor_failure` when the sensors report a fault.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Detect {
+    look_ahead: f64,
+    margin: f64,
+    sonar_range: f64,
+    source: Source,
+    running: bool,
+}
+
+impl Behaviour for Detect {
+    fn name(&self) -> &'static str {
+        "Detect"
+    }
+    fn events(&self) -> &'static [&'static str] {
+        &["obst", "sensor_failure"]
+    }
+    fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
+        self.look_ahead = p.number("Detect", "look_ahead", 2.5)?;
+        self.margin = p.number("Detect", "margin", 0.3)?;
+        self.sonar_range = p.number("Detect", "sonar_range", 3.0)?;
+        self.source = match p.named("source") {
+            None => Source::All,
+            Some(Value::Text(t)) if t == "all" => Source::All,
+            Some(Value::Text(t)) if t == "sonar" => Source::Sonar,
+            Some(Value::Text(t)) if t == "stereo" => Source::Stereo,
+            Some(v) => {
+                return Err(BehaviourError::bad_parameter(
+                    "Detect",
+                    "source",
+                    format!("expected \"all\", \"sonar\" or \"stereo\", got {v}"),
+                ))
+            }
+        };
+        self.running = true;
+        Ok(())
+    }
+    fn step(&mut self, obs: &Observation<'_>, _dt: f64) -> Step {
+        if !self.running {
+            return Step::default();
+        }
+        if obs.frame.sensor_fault {
+            self.running = false;
+            return Step::terminal("sensor_failure").with_note("obstacle sensors failed");
+        }
+        let pose = obs.odom();
+        let mut local: Vec<Vec2> = Vec::new();
+        if self.source != Source::Sonar {
+            local.extend(obs.frame.stereo.iter().map(|c| c.local));
+        }
+        if self.source != Source::Stereo {
+            if let Some(cfg) = &obs.platform.sonar {
+                for (r, t) in obs.frame.sonar.iter().zip(&cfg.transducers) {
+                    if r.echo && r.range <= self.sonar_range {
+                        local.push(t.pose.to_world(Vec2::new(r.range, 0.0)));
+                    }
+                }
+            }
+        }
+        let half = obs.platform.drive.radius + self.margin;
+        let on_path = local
+            .iter()
+            .any(|p| p.x > 0.0 && p.x < self.look_ahead && p.y.abs() < half);
+        if !on_path {
+            return Step::default();
+        }
+        Step {
+            events: vec!["obst"],
+            obstacles: local.iter().map(|&p| pose.to_world(p)).collect(),
+            ..Step::default()
+        }
+    }
+    fn stop(&mut self) {
+        self.running = false;
+    }
+}

@@ -1,0 +1,276 @@
+//! Localize, LookFor / Locate and Track: behaviours on the landmark camera.
+
+use super::{Behaviour, BehaviourError, Observation, Params, Step, Value};
+use crate::geom::{wrap_angle, Pose, Vec2};
+use crate::sim::Command;
+
+/// `Localize(x, y, theta)`: landmark-based odometry reset. As soon as the camera reads at
+/// least `min_landmarks` (default 2) landmarks of the a-priori map in one frame, it
+/// estimates the pose (heading from every pair's bearing, position averaged), reports
+/// `robot_re_initialized`, returns the pose and asks the executor to reset the odometry to
+/// it ([`Step::odometry_reset`]). `unable_to_localize` after `timeout` (default 5 s). It does
+/// not drive. The parameters are an initial guess, kept for the prelude's signature.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Localize {
+    timeout: f64,
+    min_landmarks: usize,
+    elapsed: f64,
+    running: bool,
+}
+
+/// The pose that best explains `pairs` of (map position, robot-frame position).
+fn pose_from(pairs: &[(Vec2, Vec2)]) -> Pose {
+    let (mut s, mut c) = (0.0, 0.0);
+    for i in 0..pairs.len() {
+        for j in i + 1..pairs.len() {
+            let (wa, la) = pairs[i];
+            let (wb, lb) = pairs[j];
+            let th = wrap_angle((wb - wa).angle() - (lb - la).angle());
+            let w = (wb - wa).norm();
+            s += w * th.sin();
+            c += w * th.cos();
+        }
+    }
+    let th = s.atan2(c);
+    let mut p = Vec2::ZERO;
+    for &(w, l) in pairs {
+        p += w - l.rotated(th);
+    }
+    let p = p * (1.0 / pairs.len() as f64);
+    Pose::new(p.x, p.y, th)
+}
+
+impl Behaviour for Localize {
+    fn name(&self) -> &'static str {
+        "Localize"
+    }
+    fn events(&self) -> &'static [&'static str] {
+        &["robot_re_initialized", "unable_to_localize"]
+    }
+    fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
+        self.timeout = p.number("Localize", "timeout", 5.0)?;
+        self.min_landmarks = p.number("Localize", "min_landmarks", 2.0)?.max(2.0) as usize;
+        self.elapsed = 0.0;
+        self.running = true;
+        Ok(())
+    }
+    fn step(&mut self, obs: &Observation<'_>, dt: f64) -> Step {
+        if !self.running {
+            return Step::default();
+        }
+        let mut pairs = Vec::new();
+        for s in &obs.frame.landmarks {
+            if let Some(l) = obs.map.landmarks().iter().find(|l| l.name == s.name) {
+                if !pairs.iter().any(|(w, _): &(Vec2, Vec2)| *w == l.at) {
+                    pairs.push((l.at, Vec2::from_angle(s.bearing) * s.range));
+                }
+            }
+        }
+        if pairs.len() >= self.min_landmarks {
+            self.running = false;
+            let pose = pose_from(&pairs);
+            let mut st = Step {
+                events: vec!["robot_re_initialized"],
+                values: vec![Value::Pose(pose)],
+                ..Step::default()
+            };
+            st.odometry_reset = Some(pose);
+            st.note = Some(format!("{} landmarks", pairs.len()));
+            return st;
+        }
+        self.elapsed += dt;
+        if self.elapsed >= self.timeout {
+            self.running = false;
+            return Step {
+                events: vec!["unable_to_localize"],
+                note: Some(format!("{} known landmarks in view", pairs.len())),
+                ..Step::default()
+            };
+        }
+        Step::default()
+    }
+    fn stop(&mut self) {
+        self.running = false;
+    }
+}
+
+/// `LookFor(target)` (and `Locate(landmark)`): turns in place (`turn_rate`, default 0.4
+/// rad/s) until the camera reads the landmark `target` (or any landmark for `"any"`):
+/// `target_found` (`landmark_located`), returning `[name, position]` (position in the
+/// odometry frame). `target_not_found` (`landmark_not_found`) after a full turn or `timeout`
+/// (default 30 s).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LookFor {
+    locate: bool,
+    target: Option<String>,
+    turn_rate: f64,
+    timeout: f64,
+    turned: f64,
+    elapsed: f64,
+    running: bool,
+}
+
+impl Default for LookFor {
+    fn default() -> Self {
+        LookFor::new()
+    }
+}
+
+impl LookFor {
+    /// The LookFor process.
+    pub fn new() -> LookFor {
+        LookFor {
+            locate: false,
+            target: None,
+            turn_rate: 0.4,
+            timeout: 30.0,
+            turned: 0.0,
+            elapsed: 0.0,
+            running: false,
+        }
+    }
+    /// The Locate process (same strategy, the prelude's Locate events).
+    pub fn locate() -> LookFor {
+        LookFor {
+            locate: true,
+            ..LookFor::new()
+        }
+    }
+}
+
+impl Behaviour for LookFor {
+    fn name(&self) -> &'static str {
+        if self.locate {
+            "Locate"
+        } else {
+            "LookFor"
+        }
+    }
+    fn events(&self) -> &'static [&'static str] {
+        if self.locate {
+            &["landmark_located", "landmark_not_found"]
+        } else {
+            &["target_found", "target_not_found"]
+        }
+    }
+    fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
+        let key = if self.locate { "landmark" } else { "target" };
+        self.target = match p.get(key, 0) {
+            None | Some(Value::None) => None,
+            Some(Value::Text(t)) if t == "any" => None,
+            Some(Value::Text(t)) => Some(t.clone()),
+            Some(v) => {
+                return Err(BehaviourError::bad_parameter(
+                    self.name(),
+                    key,
+                    format!("expected a landmark name, got {v}"),
+                ))
+            }
+        };
+        self.turn_rate = p.number(self.name(), "turn_rate", 0.4)?;
+        self.timeout = p.number(self.name(), "timeout", 30.0)?;
+        self.turned = 0.0;
+        self.elapsed = 0.0;
+        self.running = true;
+        Ok(())
+    }
+    fn step(&mut self, obs: &Observation<'_>, dt: f64) -> Step {
+        if !self.running {
+            return Step::default();
+        }
+        let (found, missed) = if self.locate {
+            ("landmark_located", "landmark_not_found")
+        } else {
+            ("target_found", "target_not_found")
+        };
+        let hit = obs
+            .frame
+            .landmarks
+            .iter()
+            .find(|s| self.target.as_ref().is_none_or(|t| *t == s.name));
+        if let Some(s) = hit {
+            self.running = false;
+            let at = obs.odom().to_world(Vec2::from_angle(s.bearing) * s.range);
+            return Step::terminal(found)
+                .with_values(vec![Value::Text(s.name.clone()), Value::Point(at)]);
+        }
+        self.turned += obs.frame.turn_rate.abs() * dt;
+        self.elapsed += dt;
+        if self.turned >= std::f64::consts::TAU || self.elapsed >= self.timeout {
+            self.running = false;
+            return Step::terminal(missed);
+        }
+        Step::drive(Command::new(0.0, self.turn_rate))
+    }
+    fn stop(&mut self) {
+        self.running = false;
+    }
+}
+
+/// `Track(target)`: keeps the landmark `target` centred in the camera by turning; reports
+/// `target_lost` when it has not been seen for `lost_time` (default 1 s).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Track {
+    target: String,
+    lost_time: f64,
+    unseen: f64,
+    running: bool,
+}
+
+impl Behaviour for Track {
+    fn name(&self) -> &'static str {
+        "Track"
+    }
+    fn events(&self) -> &'static [&'static str] {
+        &["target_lost"]
+    }
+    fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
+        self.target = match p.get("target", 0) {
+            Some(Value::Text(t)) => t.clone(),
+            // LookFor returns [name, position]; a binder may pass the whole list.
+            Some(Value::List(xs)) if matches!(xs.first(), Some(Value::Text(_))) => {
+                xs[0].as_text().unwrap_or_default().to_string()
+            }
+            other => {
+                return Err(BehaviourError::bad_parameter(
+                    "Track",
+                    "target",
+                    format!(
+                        "expected a landmark name, got {}",
+                        other.cloned().unwrap_or(Value::None)
+                    ),
+                ))
+            }
+        };
+        self.lost_time = p.number("Track", "lost_time", 1.0)?;
+        self.unseen = 0.0;
+        self.running = true;
+        Ok(())
+    }
+    fn step(&mut self, obs: &Observation<'_>, dt: f64) -> Step {
+        if !self.running {
+            return Step::default();
+        }
+        match obs.frame.landmarks.iter().find(|s| s.name == self.target) {
+            Some(s) => {
+                self.unseen = 0.0;
+                let w = (2.0 * s.bearing).clamp(
+                    -obs.platform.drive.max_turn_rate,
+                    obs.platform.drive.max_turn_rate,
+                );
+                Step::drive(Command::new(0.0, w))
+            }
+            None => {
+                self.unseen += dt;
+                if self.unseen > self.lost_time {
+                    self.running = false;
+                    return Step::terminal("target_lost");
+                }
+                Step::drive(Command::STOP)
+            }
+        }
+    }
+    fn stop(&mut self) {
+        self.running = false;
+    }
+}

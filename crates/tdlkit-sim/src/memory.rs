@@ -1,0 +1,166 @@
+//! The detected-obstacle memory shared by the behaviours of one agent.
+//!
+//! This is how the paper's `obst` event "updates the *obstacles* parameters of the GoTo
+//! behaviour": Detect returns the cells it sees with its `obst` event (in [`crate::Step`]'s
+//! `obstacles`), the executor inserts them here when the supervisor accepts `obst`, and
+//! GoTo, Explore and Follow read this memory (through [`crate::Observation::obstacles`])
+//! every step. Cells are in the odometry frame (where the robot believes they are), so
+//! they drift with the odometry exactly as in the paper's Figure 9.
+//!
+//! Storage is a `BTreeMap` keyed by integer cell coordinates: iteration order is fixed,
+//! so runs are reproducible.
+//!
+//! # Complexity
+//!
+//! `insert` is `O(log n)` per cell; `near(p, r)` is `O(w · log n + k)` for `w` cell columns
+//! spanned by `2r` and `k` cells returned.
+
+use crate::geom::Vec2;
+use std::collections::BTreeMap;
+
+/// Obstacle cells believed occupied, with the time each was last seen.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObstacleMemory {
+    cell: f64,
+    cells: BTreeMap<(i32, i32), f64>,
+    max_age: Option<f64>,
+}
+
+impl Default for ObstacleMemory {
+    fn default() -> Self {
+        ObstacleMemory::new(0.2)
+    }
+}
+
+impl ObstacleMemory {
+    /// An empty memory with cells of side `cell` metres that never forgets.
+    pub fn new(cell: f64) -> ObstacleMemory {
+        ObstacleMemory {
+            cell,
+            cells: BTreeMap::new(),
+            max_age: None,
+        }
+    }
+
+    /// Forget cells not seen for `seconds` (see [`ObstacleMemory::forget_before`]).
+    pub fn with_max_age(mut self, seconds: f64) -> ObstacleMemory {
+        self.max_age = Some(seconds);
+        self
+    }
+
+    /// Side of a cell, metres.
+    pub fn cell_size(&self) -> f64 {
+        self.cell
+    }
+
+    fn key(&self, p: Vec2) -> (i32, i32) {
+        (
+            (p.x / self.cell).floor() as i32,
+            (p.y / self.cell).floor() as i32,
+        )
+    }
+
+    fn centre(&self, k: (i32, i32)) -> Vec2 {
+        Vec2::new(
+            (k.0 as f64 + 0.5) * self.cell,
+            (k.1 as f64 + 0.5) * self.cell,
+        )
+    }
+
+    /// Marks the cells containing `points` as seen at `time`; returns how many were new.
+    pub fn insert(&mut self, points: &[Vec2], time: f64) -> usize {
+        let mut new = 0;
+        for &p in points {
+            if !(p.x.is_finite() && p.y.is_finite()) {
+                continue;
+            }
+            let k = self.key(p);
+            if self.cells.insert(k, time).is_none() {
+                new += 1;
+            }
+        }
+        if let Some(age) = self.max_age {
+            self.forget_before(time - age);
+        }
+        new
+    }
+
+    /// Drops cells last seen before `time`.
+    pub fn forget_before(&mut self, time: f64) {
+        self.cells.retain(|_, t| *t >= time);
+    }
+
+    /// Forgets everything.
+    pub fn clear(&mut self) {
+        self.cells.clear();
+    }
+
+    /// Number of occupied cells.
+    pub fn len(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// Whether no cell is occupied.
+    pub fn is_empty(&self) -> bool {
+        self.cells.is_empty()
+    }
+
+    /// Centres of all occupied cells, in a fixed order.
+    pub fn points(&self) -> impl Iterator<Item = Vec2> + '_ {
+        self.cells.keys().map(|&k| self.centre(k))
+    }
+
+    /// Centres of the occupied cells within `r` of `p`, in a fixed order.
+    pub fn near(&self, p: Vec2, r: f64) -> Vec<Vec2> {
+        let lo = self.key(p - Vec2::new(r, r));
+        let hi = self.key(p + Vec2::new(r, r));
+        let mut out = Vec::new();
+        for ix in lo.0..=hi.0 {
+            for (&k, _) in self.cells.range((ix, lo.1)..=(ix, hi.1)) {
+                let c = self.centre(k);
+                if c.dist(p) <= r {
+                    out.push(c);
+                }
+            }
+        }
+        out
+    }
+
+    /// Whether a cell within `r` of `p` is occupied.
+    pub fn any_within(&self, p: Vec2, r: f64) -> bool {
+        !self.near(p, r).is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn near_returns_cells_within_radius_in_order() {
+        let mut m = ObstacleMemory::new(0.2);
+        assert_eq!(
+            m.insert(
+                &[
+                    Vec2::new(1.05, 0.05),
+                    Vec2::new(1.1, 0.1),
+                    Vec2::new(3.0, 0.0)
+                ],
+                0.0
+            ),
+            2
+        );
+        let near = m.near(Vec2::new(1.0, 0.0), 0.5);
+        assert_eq!(near.len(), 1);
+        assert!(near[0].dist(Vec2::new(1.1, 0.1)) < 1e-9);
+        assert!(!m.any_within(Vec2::new(-3.0, 0.0), 1.0));
+    }
+
+    #[test]
+    fn max_age_forgets_old_cells() {
+        let mut m = ObstacleMemory::new(0.2).with_max_age(5.0);
+        m.insert(&[Vec2::new(0.0, 0.0)], 0.0);
+        m.insert(&[Vec2::new(2.0, 0.0)], 10.0);
+        assert_eq!(m.len(), 1);
+    }
+}

@@ -1,0 +1,492 @@
+//! The two platforms of the paper (section 4.2) and the capabilities behaviours need.
+//!
+//! * `labmate`: TRC Labmate — a half-circular array of 12 ultrasonic transducers over the
+//!   front 180°, a stereo pair tilted to the ground plane (narrow field of view), a
+//!   structured-light sensor, a bumper; no door detector.
+//! * `robuter`: RoboSoft Robuter 20 — 24 ultrasonic transducers all round, a binocular
+//!   head with door detection, bumpers.
+//!
+//! A [`Platform`] is plain data; change any field to make a variant (e.g. a Labmate with a
+//! noisier sonar) and hand it to [`crate::Sim::add_robot`].
+
+use crate::geom::Pose;
+use std::f64::consts::PI;
+use std::fmt;
+
+/// What a platform can do; behaviours declare the ones they need
+/// ([`behaviour_requirements`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Capability {
+    /// A differential-drive base with odometry.
+    Drive,
+    /// An ultrasonic array.
+    Sonar,
+    /// A stereo ground-plane obstacle detector.
+    Stereo,
+    /// A structured-light range sensor (modelled as part of obstacle detection).
+    StructuredLight,
+    /// A door detector on a camera head.
+    DoorDetector,
+    /// A camera that reads landmarks.
+    Camera,
+    /// A contact bumper switch.
+    Bumper,
+}
+
+impl Capability {
+    /// Every capability, in a fixed order.
+    pub const ALL: [Capability; 7] = [
+        Capability::Drive,
+        Capability::Sonar,
+        Capability::Stereo,
+        Capability::StructuredLight,
+        Capability::DoorDetector,
+        Capability::Camera,
+        Capability::Bumper,
+    ];
+
+    /// The name used in messages and files (`door_detector`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Capability::Drive => "drive",
+            Capability::Sonar => "sonar",
+            Capability::Stereo => "stereo",
+            Capability::StructuredLight => "structured_light",
+            Capability::DoorDetector => "door_detector",
+            Capability::Camera => "camera",
+            Capability::Bumper => "bumper",
+        }
+    }
+
+    /// The capability called `name`.
+    pub fn from_name(name: &str) -> Option<Capability> {
+        Capability::ALL.into_iter().find(|c| c.name() == name)
+    }
+}
+
+impl fmt::Display for Capability {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Differential-drive limits and footprint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DriveConfig {
+    /// Footprint radius, metres.
+    pub radius: f64,
+    /// Distance between the wheels, metres.
+    pub wheel_base: f64,
+    /// Largest forward speed, m/s (backwards: half of it).
+    pub max_speed: f64,
+    /// Largest turn rate, rad/s.
+    pub max_turn_rate: f64,
+    /// Largest linear acceleration, m/s².
+    pub max_accel: f64,
+    /// Largest angular acceleration, rad/s².
+    pub max_turn_accel: f64,
+}
+
+/// Odometry errors, kept apart from the true motion.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OdometryConfig {
+    /// Systematic scale error of the left wheel (0.01: it reads 1 % long).
+    pub left_scale_error: f64,
+    /// Systematic scale error of the right wheel.
+    pub right_scale_error: f64,
+    /// Relative error of the wheel base the odometry assumes.
+    pub wheel_base_error: f64,
+    /// Random slip: standard deviation of a wheel increment is `slip · sqrt(|Δs|)`
+    /// (metres^½).
+    pub slip: f64,
+}
+
+/// One ultrasonic transducer: its pose on the robot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transducer {
+    /// Pose in the robot frame.
+    pub pose: Pose,
+}
+
+/// An ultrasonic array.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SonarConfig {
+    /// Transducers, in the order of the readings.
+    pub transducers: Vec<Transducer>,
+    /// Half-width of the beam cone, radians.
+    pub half_width: f64,
+    /// Shortest measurable range, metres (closer echoes read as this).
+    pub min_range: f64,
+    /// Longest range, metres; a missing echo reads as this with `echo = false`.
+    pub max_range: f64,
+    /// Constant part of the range noise's standard deviation, metres.
+    pub noise: f64,
+    /// Range-proportional part of the noise's standard deviation.
+    pub noise_per_metre: f64,
+    /// Probability that a reading has no echo at all.
+    pub dropout: f64,
+    /// Incidence angle (between the beam and the surface normal) beyond which a flat
+    /// surface reflects the pulse away (specular miss), radians.
+    pub critical_angle: f64,
+    /// Probability of a specular miss beyond the critical angle (1: always).
+    pub specular_miss: f64,
+}
+
+/// The stereo ground-plane obstacle detector: a fixed grid of floor cells in the common
+/// field of view of the tilted pair; a cell whose centre is on an obstacle is reported.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StereoConfig {
+    /// Half of the horizontal field of view, radians.
+    pub half_fov: f64,
+    /// Nearest floor distance seen, metres.
+    pub min_range: f64,
+    /// Farthest floor distance seen, metres.
+    pub max_range: f64,
+    /// Side of a grid cell, metres.
+    pub cell: f64,
+    /// Probability that an occupied visible cell is missed.
+    pub miss: f64,
+    /// Probability that a free visible cell is reported (floor texture).
+    pub false_alarm: f64,
+    /// Depth behind the first visible surface still reported, metres (how much of an
+    /// object's extent the detector sees).
+    pub depth: f64,
+}
+
+/// The door detector on the camera head.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DoorDetectorConfig {
+    /// Half of the field of view, radians.
+    pub half_fov: f64,
+    /// Nearest distance at which a door is recognised, metres.
+    pub min_range: f64,
+    /// Farthest, metres.
+    pub max_range: f64,
+    /// Probability of detecting a visible open doorway in one frame.
+    pub detection: f64,
+    /// Probability, per frame, of reporting a visible look-alike as a door (scaled by its
+    /// `resemblance`).
+    pub false_positive: f64,
+    /// Standard deviation of the bearing, radians.
+    pub bearing_noise: f64,
+    /// Standard deviation of the range, as a fraction of the range.
+    pub range_noise: f64,
+    /// Standard deviation of the door-plane orientation, radians.
+    pub normal_noise: f64,
+}
+
+/// A camera that reads coded landmarks.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CameraConfig {
+    /// Half of the field of view, radians.
+    pub half_fov: f64,
+    /// Farthest readable landmark, metres.
+    pub max_range: f64,
+    /// Standard deviation of the bearing, radians.
+    pub bearing_noise: f64,
+    /// Standard deviation of the range, as a fraction of the range.
+    pub range_noise: f64,
+}
+
+/// A robot platform: drive, odometry, sensors and the capability set they give.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Platform {
+    /// `labmate` or `robuter` (or a user's name).
+    pub name: String,
+    /// One line about it.
+    pub description: String,
+    /// The drive.
+    pub drive: DriveConfig,
+    /// The odometry.
+    pub odometry: OdometryConfig,
+    /// The ultrasonic array.
+    pub sonar: Option<SonarConfig>,
+    /// The stereo ground-plane detector.
+    pub stereo: Option<StereoConfig>,
+    /// Whether there is a structured-light sensor (it adds to obstacle detection like the
+    /// stereo pair; not modelled separately).
+    pub structured_light: bool,
+    /// The door detector.
+    pub door_detector: Option<DoorDetectorConfig>,
+    /// The landmark camera.
+    pub camera: Option<CameraConfig>,
+    /// Whether there is a contact bumper.
+    pub bumper: bool,
+    /// Seconds Init takes to start up and calibrate.
+    pub init_time: f64,
+}
+
+impl Platform {
+    /// The capabilities this platform's configuration provides, sorted.
+    pub fn capabilities(&self) -> Vec<Capability> {
+        let mut v = vec![Capability::Drive];
+        if self.sonar.is_some() {
+            v.push(Capability::Sonar);
+        }
+        if self.stereo.is_some() {
+            v.push(Capability::Stereo);
+        }
+        if self.structured_light {
+            v.push(Capability::StructuredLight);
+        }
+        if self.door_detector.is_some() {
+            v.push(Capability::DoorDetector);
+        }
+        if self.camera.is_some() {
+            v.push(Capability::Camera);
+        }
+        if self.bumper {
+            v.push(Capability::Bumper);
+        }
+        v.sort();
+        v
+    }
+
+    /// Whether the platform has `c`.
+    pub fn has(&self, c: Capability) -> bool {
+        self.capabilities().contains(&c)
+    }
+
+    /// The capabilities that `process` needs and this platform lacks (empty: it can run).
+    /// Unknown process names (user behaviours) need nothing.
+    pub fn missing_for(&self, process: &str) -> Vec<Capability> {
+        let have = self.capabilities();
+        behaviour_requirements(process)
+            .iter()
+            .copied()
+            .filter(|c| !have.contains(c))
+            .collect()
+    }
+}
+
+/// The error of [`platform`]: no platform has that name.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnknownPlatform {
+    name: String,
+}
+
+impl UnknownPlatform {
+    /// The name asked for.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+impl fmt::Display for UnknownPlatform {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "unknown platform `{}` (known: {})",
+            self.name,
+            PLATFORM_NAMES.join(", ")
+        )
+    }
+}
+
+impl std::error::Error for UnknownPlatform {}
+
+/// Names accepted by [`platform`].
+pub const PLATFORM_NAMES: [&str; 2] = ["labmate", "robuter"];
+
+/// The built-in platform called `name` (`labmate` or `robuter`).
+///
+/// # Errors
+///
+/// [`UnknownPlatform`] for any other name.
+pub fn platform(name: &str) -> Result<Platform, UnknownPlatform> {
+    match name {
+        "labmate" => Ok(labmate()),
+        "robuter" => Ok(robuter()),
+        _ => Err(UnknownPlatform {
+            name: name.to_string(),
+        }),
+    }
+}
+
+fn polaroid(transducers: Vec<Transducer>) -> SonarConfig {
+    SonarConfig {
+        transducers,
+        half_width: 12.5f64.to_radians(),
+        min_range: 0.15,
+        max_range: 5.0,
+        noise: 0.01,
+        noise_per_metre: 0.01,
+        dropout: 0.01,
+        critical_angle: 35f64.to_radians(),
+        specular_miss: 0.9,
+    }
+}
+
+/// A ring of `n` transducers on a circle of `radius` spanning `from..=to` radians (both
+/// ends included for a partial ring; a full ring spaces them evenly).
+pub fn sonar_ring(n: usize, radius: f64, from: f64, to: f64) -> Vec<Transducer> {
+    let full = (to - from - 2.0 * PI).abs() < 1e-9;
+    (0..n)
+        .map(|i| {
+            let a = if full {
+                from + (to - from) * i as f64 / n as f64
+            } else if n > 1 {
+                from + (to - from) * i as f64 / (n - 1) as f64
+            } else {
+                (from + to) / 2.0
+            };
+            Transducer {
+                pose: Pose::new(radius * a.cos(), radius * a.sin(), a),
+            }
+        })
+        .collect()
+}
+
+fn labmate() -> Platform {
+    Platform {
+        name: "labmate".into(),
+        description: "TRC Labmate: 12 front sonars over 180°, tilted stereo pair, structured light"
+            .into(),
+        drive: DriveConfig {
+            radius: 0.40,
+            wheel_base: 0.60,
+            max_speed: 0.5,
+            max_turn_rate: 1.0,
+            max_accel: 0.5,
+            max_turn_accel: 2.0,
+        },
+        odometry: OdometryConfig {
+            left_scale_error: 0.004,
+            right_scale_error: -0.004,
+            wheel_base_error: 0.01,
+            slip: 0.003,
+        },
+        sonar: Some(polaroid(sonar_ring(12, 0.38, -PI / 2.0, PI / 2.0))),
+        stereo: Some(StereoConfig {
+            half_fov: 15f64.to_radians(),
+            min_range: 0.8,
+            max_range: 3.5,
+            cell: 0.2,
+            miss: 0.1,
+            false_alarm: 0.002,
+            depth: 0.3,
+        }),
+        structured_light: true,
+        door_detector: None,
+        camera: Some(CameraConfig {
+            half_fov: 25f64.to_radians(),
+            max_range: 8.0,
+            bearing_noise: 0.01,
+            range_noise: 0.02,
+        }),
+        bumper: true,
+        init_time: 1.0,
+    }
+}
+
+fn robuter() -> Platform {
+    Platform {
+        name: "robuter".into(),
+        description: "RoboSoft Robuter 20: 24 sonars all round, binocular head with door detection"
+            .into(),
+        drive: DriveConfig {
+            radius: 0.38,
+            wheel_base: 0.56,
+            max_speed: 0.4,
+            max_turn_rate: 0.8,
+            max_accel: 0.4,
+            max_turn_accel: 1.5,
+        },
+        odometry: OdometryConfig {
+            left_scale_error: 0.005,
+            right_scale_error: -0.003,
+            wheel_base_error: 0.015,
+            slip: 0.004,
+        },
+        sonar: Some(polaroid(sonar_ring(24, 0.36, 0.0, 2.0 * PI))),
+        stereo: None,
+        structured_light: false,
+        door_detector: Some(DoorDetectorConfig {
+            half_fov: 30f64.to_radians(),
+            min_range: 0.7,
+            max_range: 7.0,
+            detection: 0.9,
+            false_positive: 0.15,
+            bearing_noise: 0.015,
+            range_noise: 0.03,
+            normal_noise: 0.05,
+        }),
+        camera: Some(CameraConfig {
+            half_fov: 30f64.to_radians(),
+            max_range: 8.0,
+            bearing_noise: 0.01,
+            range_noise: 0.02,
+        }),
+        bumper: true,
+        init_time: 1.5,
+    }
+}
+
+/// The capabilities the built-in behaviour for `process` needs (empty for a name that is
+/// not a built-in behaviour, e.g. a user's Python behaviour).
+///
+/// | process | needs |
+/// |---|---|
+/// | Init, GoTo, Explore, Follow | drive |
+/// | Bumper | bumper |
+/// | Detect | sonar (uses stereo and structured light too when present) |
+/// | Servo | drive, door_detector |
+/// | Plan | — |
+/// | Localize, LookFor, Locate, Track | camera |
+pub fn behaviour_requirements(process: &str) -> &'static [Capability] {
+    use Capability::*;
+    match process {
+        "Init" | "GoTo" | "Explore" | "Follow" => &[Drive],
+        "Bumper" => &[Bumper],
+        "Detect" => &[Sonar],
+        "Servo" => &[Drive, DoorDetector],
+        "Localize" | "LookFor" | "Locate" | "Track" => &[Camera],
+        _ => &[],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn servo_runs_only_on_the_robuter() {
+        assert_eq!(
+            platform("labmate").unwrap().missing_for("Servo"),
+            vec![Capability::DoorDetector]
+        );
+        assert!(platform("robuter").unwrap().missing_for("Servo").is_empty());
+        assert!(platform("labmate")
+            .unwrap()
+            .missing_for("MyPythonBehaviour")
+            .is_empty());
+    }
+
+    #[test]
+    fn sonar_arrays_match_the_paper() {
+        let l = platform("labmate").unwrap();
+        let s = l.sonar.as_ref().unwrap();
+        assert_eq!(s.transducers.len(), 12);
+        assert!(s
+            .transducers
+            .iter()
+            .all(|t| t.pose.theta.abs() <= PI / 2.0 + 1e-9));
+        let r = platform("robuter").unwrap();
+        assert_eq!(r.sonar.as_ref().unwrap().transducers.len(), 24);
+        assert!(l.has(Capability::Stereo) && !l.has(Capability::DoorDetector));
+        assert!(r.has(Capability::DoorDetector));
+    }
+
+    #[test]
+    fn unknown_platform_names_the_known_ones() {
+        let e = platform("pioneer").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "unknown platform `pioneer` (known: labmate, robuter)"
+        );
+        assert_eq!(
+            Capability::from_name("door_detector"),
+            Some(Capability::DoorDetector)
+        );
+    }
+}

@@ -1,0 +1,358 @@
+//! Sensor models: sonar cones, the stereo ground-plane detector, the door detector and
+//! the landmark camera. Each takes the scene, the sensor's true pose, its configuration
+//! and its own random stream, and returns readings in the robot frame.
+//!
+//! # Complexity
+//!
+//! One sonar reading is `O(s + c)` (`s` segments, `c` circles in the scene: one exact
+//! cone–shape test each, no ray fan). A stereo frame is `O(k · (s + c))` for `k` grid cells
+//! in the field of view; door and landmark frames are `O((d + l) · (s + c))`.
+
+use crate::geom::{ray_circle, ray_segment, wrap_angle, Pose, Vec2};
+use crate::platform::{CameraConfig, DoorDetectorConfig, SonarConfig, StereoConfig};
+use crate::rng::Pcg32;
+use crate::world::{DoorKind, GCircle, GSeg, Geometry, Owner, World};
+
+/// One sonar reading.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SonarReading {
+    /// Measured range from the transducer, metres (`max_range` when there was no echo).
+    pub range: f64,
+    /// Whether an echo came back.
+    pub echo: bool,
+}
+
+/// A floor cell the stereo detector reports as an obstacle (a cross in the paper's
+/// Figure 9), as the centre of the cell in the robot frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GroundCell {
+    /// Cell centre, robot frame, metres.
+    pub local: Vec2,
+}
+
+/// A door as the detector sees it, in the robot frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DoorSighting {
+    /// Distance to the door's centre, metres.
+    pub range: f64,
+    /// Bearing of the centre, radians (robot frame, counter-clockwise).
+    pub bearing: f64,
+    /// Direction of the door's normal pointing away from the robot (the way through),
+    /// radians in the robot frame.
+    pub through: f64,
+    /// Estimated clear width, metres.
+    pub width: f64,
+}
+
+impl DoorSighting {
+    /// The centre in the robot frame.
+    pub fn centre(&self) -> Vec2 {
+        Vec2::from_angle(self.bearing) * self.range
+    }
+}
+
+/// A landmark the camera has read, in the robot frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LandmarkSighting {
+    /// The landmark's name (coded marker).
+    pub name: String,
+    /// Range, metres.
+    pub range: f64,
+    /// Bearing, radians.
+    pub bearing: f64,
+}
+
+/// The shapes a sensor sees: the world's fixed geometry plus the movable obstacles and
+/// the other robots.
+pub(crate) struct Scene<'a> {
+    pub layers: [&'a Geometry; 2],
+    /// A footprint to leave out (the sensing robot's own).
+    pub skip: Option<Owner>,
+}
+
+impl Scene<'_> {
+    fn segs(&self) -> impl Iterator<Item = &GSeg> {
+        self.layers.iter().flat_map(|g| g.segs.iter())
+    }
+    fn circles(&self) -> impl Iterator<Item = &GCircle> {
+        let skip = self.skip;
+        self.layers
+            .iter()
+            .flat_map(|g| g.circles.iter())
+            .filter(move |c| Some(c.owner) != skip)
+    }
+
+    /// Distance along a unit ray to the first surface not owned by `skip`.
+    pub fn ray(&self, o: Vec2, d: Vec2, skip: Option<Owner>) -> f64 {
+        let mut best = f64::INFINITY;
+        for s in self.segs() {
+            if Some(s.owner) == skip {
+                continue;
+            }
+            if let Some(t) = ray_segment(o, d, &s.segment()) {
+                best = best.min(t);
+            }
+        }
+        for c in self.circles() {
+            if Some(c.owner) == skip {
+                continue;
+            }
+            if let Some(t) = ray_circle(o, d, &c.c) {
+                best = best.min(t);
+            }
+        }
+        best
+    }
+
+    pub fn clearance(&self, p: Vec2) -> f64 {
+        let s = self
+            .segs()
+            .map(|s| s.distance(p))
+            .fold(f64::INFINITY, f64::min);
+        self.circles()
+            .map(|c| c.c.c.dist(p) - c.c.r)
+            .fold(s, f64::min)
+    }
+
+    pub fn occupied(&self, p: Vec2, tol: f64) -> bool {
+        self.circles().any(|c| c.c.c.dist(p) <= c.c.r + tol)
+            || self.layers.iter().any(|g| {
+                g.polys
+                    .iter()
+                    .any(|(poly, _)| crate::geom::point_in_polygon(p, poly))
+            })
+            || self.segs().any(|s| s.distance(p) <= tol)
+    }
+}
+
+/// Fills `out` with one reading per transducer of `cfg`, the robot at true pose `pose`.
+pub(crate) fn sonar_scan(
+    scene: &Scene<'_>,
+    pose: &Pose,
+    cfg: &SonarConfig,
+    rng: &mut Pcg32,
+    out: &mut Vec<SonarReading>,
+) {
+    out.clear();
+    let (sin_hw, cos_hw) = cfg.half_width.sin_cos();
+    let cos_crit = cfg.critical_angle.cos();
+    for t in &cfg.transducers {
+        let sp = pose.compose(&t.pose);
+        let o = sp.position();
+        let (s, c) = (-sp.theta).sin_cos();
+        let local = |p: Vec2| {
+            let q = p - o;
+            Vec2::new(c * q.x - s * q.y, s * q.x + c * q.y)
+        };
+        let mut best = f64::INFINITY;
+        let limit = cfg.max_range;
+        for seg in scene.segs() {
+            let p0 = local(seg.a);
+            let p1 = local(seg.b);
+            // Wedge half-planes: below the upper edge, above the lower edge.
+            let u0 = p0.x * sin_hw - p0.y * cos_hw;
+            let u1 = p1.x * sin_hw - p1.y * cos_hw;
+            let l0 = p0.x * sin_hw + p0.y * cos_hw;
+            let l1 = p1.x * sin_hw + p1.y * cos_hw;
+            if (u0 < 0.0 && u1 < 0.0) || (l0 < 0.0 && l1 < 0.0) {
+                continue;
+            }
+            let (mut t0, mut t1) = (0.0f64, 1.0f64);
+            for (f0, f1) in [(u0, u1), (l0, l1)] {
+                if f0 < 0.0 {
+                    t0 = t0.max(f0 / (f0 - f1));
+                } else if f1 < 0.0 {
+                    t1 = t1.min(f0 / (f0 - f1));
+                }
+            }
+            if t0 > t1 {
+                continue;
+            }
+            let d = p1 - p0;
+            let len2 = d.norm2();
+            if len2 <= 0.0 {
+                continue;
+            }
+            let foot = -p0.dot(d) / len2;
+            let tc = foot.clamp(t0, t1);
+            let q = p0 + d * tc;
+            let dist = q.norm();
+            if dist >= best || dist > limit {
+                continue;
+            }
+            // Specular surface: the echo comes back only near normal incidence; an end of
+            // the segment (a corner or an edge) reflects diffusely.
+            let at_corner = (tc <= 0.0 && t0 <= 0.0) || (tc >= 1.0 && t1 >= 1.0);
+            let normal_incidence = foot >= t0 && foot <= t1;
+            if !normal_incidence && !at_corner && dist > 0.0 {
+                let cos_inc = (q.cross(d)).abs() / (dist * len2.sqrt());
+                if cos_inc < cos_crit && rng.chance(cfg.specular_miss) {
+                    continue;
+                }
+            }
+            best = dist;
+        }
+        for circ in scene.circles() {
+            let cc = local(circ.c.c);
+            let r = circ.c.r;
+            let dc = cc.norm();
+            if dc - r >= best || dc - r > limit {
+                continue;
+            }
+            let beta = cc.y.atan2(cc.x);
+            if beta.abs() <= cfg.half_width {
+                best = (dc - r).max(0.0);
+                continue;
+            }
+            let edge = Vec2::new(cos_hw, if beta > 0.0 { sin_hw } else { -sin_hw });
+            let m = -cc;
+            let b = m.dot(edge);
+            let disc = b * b - (m.norm2() - r * r);
+            if disc < 0.0 || b > 0.0 {
+                continue;
+            }
+            let th = -b - disc.sqrt();
+            if th >= best {
+                continue;
+            }
+            let hit = edge * th;
+            let n = (hit - cc).normalized();
+            let cos_inc = -n.dot(edge);
+            if cos_inc < cos_crit && rng.chance(cfg.specular_miss) {
+                continue;
+            }
+            best = th.max(0.0);
+        }
+        let reading = if best.is_finite() && best <= limit && !rng.chance(cfg.dropout) {
+            let sigma = cfg.noise + cfg.noise_per_metre * best;
+            let r = (best + rng.gauss(sigma)).clamp(cfg.min_range, cfg.max_range);
+            SonarReading {
+                range: r,
+                echo: true,
+            }
+        } else {
+            SonarReading {
+                range: cfg.max_range,
+                echo: false,
+            }
+        };
+        out.push(reading);
+    }
+}
+
+/// The stereo frame: obstacle cells in the common field of view.
+pub(crate) fn stereo_frame(
+    scene: &Scene<'_>,
+    pose: &Pose,
+    cfg: &StereoConfig,
+    rng: &mut Pcg32,
+) -> Vec<GroundCell> {
+    let mut out = Vec::new();
+    let tan = cfg.half_fov.tan();
+    let o = pose.position();
+    let rows = ((cfg.max_range - cfg.min_range) / cfg.cell)
+        .floor()
+        .max(0.0) as i32;
+    let half_cols = (cfg.max_range * tan / cfg.cell).ceil() as i32;
+    for i in 0..rows {
+        let x = cfg.min_range + (i as f64 + 0.5) * cfg.cell;
+        for j in -half_cols..=half_cols {
+            let y = j as f64 * cfg.cell;
+            if y.abs() > x * tan {
+                continue;
+            }
+            let local = Vec2::new(x, y);
+            let w = pose.to_world(local);
+            let dist = local.norm();
+            let dir = (w - o) * (1.0 / dist);
+            let first = scene.ray(o, dir, None);
+            let occupied = scene.occupied(w, cfg.cell / 2.0);
+            let report = if occupied {
+                first >= dist - cfg.depth - cfg.cell && !rng.chance(cfg.miss)
+            } else {
+                first >= dist && rng.chance(cfg.false_alarm)
+            };
+            if report {
+                out.push(GroundCell { local });
+            }
+        }
+    }
+    out
+}
+
+/// The door detector's frame: doorways it recognises and look-alikes it mistakes for one.
+pub(crate) fn door_frame(
+    scene: &Scene<'_>,
+    world: &World,
+    pose: &Pose,
+    cfg: &DoorDetectorConfig,
+    rng: &mut Pcg32,
+) -> Vec<DoorSighting> {
+    let mut out = Vec::new();
+    let o = pose.position();
+    for (i, d) in world.doors().iter().enumerate() {
+        let c = d.centre();
+        let local = pose.to_local(c);
+        let range = local.norm();
+        let bearing = local.y.atan2(local.x);
+        if range < cfg.min_range || range > cfg.max_range || bearing.abs() > cfg.half_fov {
+            continue;
+        }
+        let view = (c - o) * (1.0 / range);
+        let mut n = d.normal();
+        if n.dot(view) < 0.0 {
+            n = -n;
+        }
+        // Seen too obliquely, a door is not recognised.
+        if n.dot(view) < 60f64.to_radians().cos() {
+            continue;
+        }
+        if scene.ray(o, view, Some(Owner::Door(i as u32))) < range - 0.05 {
+            continue;
+        }
+        let p = match d.kind {
+            DoorKind::Doorway => cfg.detection,
+            DoorKind::LookAlike => cfg.false_positive * d.resemblance,
+        };
+        if !rng.chance(p) {
+            continue;
+        }
+        let through = wrap_angle(n.angle() - pose.theta + rng.gauss(cfg.normal_noise));
+        out.push(DoorSighting {
+            range: range * (1.0 + rng.gauss(cfg.range_noise)),
+            bearing: wrap_angle(bearing + rng.gauss(cfg.bearing_noise)),
+            through,
+            width: d.width() * (1.0 + rng.gauss(0.05)),
+        });
+    }
+    out
+}
+
+/// The landmark camera's frame.
+pub(crate) fn landmark_frame(
+    scene: &Scene<'_>,
+    world: &World,
+    pose: &Pose,
+    cfg: &CameraConfig,
+    rng: &mut Pcg32,
+) -> Vec<LandmarkSighting> {
+    let mut out = Vec::new();
+    let o = pose.position();
+    for l in world.landmarks() {
+        let local = pose.to_local(l.at);
+        let range = local.norm();
+        let bearing = local.y.atan2(local.x);
+        if range > cfg.max_range || range < 0.2 || bearing.abs() > cfg.half_fov {
+            continue;
+        }
+        if scene.ray(o, (l.at - o) * (1.0 / range), None) < range - 0.05 {
+            continue;
+        }
+        out.push(LandmarkSighting {
+            name: l.name.clone(),
+            range: range * (1.0 + rng.gauss(cfg.range_noise)),
+            bearing: wrap_angle(bearing + rng.gauss(cfg.bearing_noise)),
+        });
+    }
+    out
+}
