@@ -30,6 +30,7 @@ from hypothesis import strategies as st
 
 import faudes_bridge as fb
 import strategies as gs
+import tdlkit
 from tdlkit import Automaton
 from tdlkit import automata as A
 
@@ -283,6 +284,22 @@ def test_supcon_sub_alphabet(ps: tuple[Dict, Dict]) -> None:
 
 
 @ORACLE
+@given(gs.plant_spec(same_alphabet=True), st.data())
+def test_supcon_foreign_event(ps: tuple[Dict, Dict], data: st.DataObject) -> None:
+    """A spec with an event the plant lacks is refused by both libraries (faudes: alphabets
+    do not match; tdlkit: its own error), by supcon and by is_controllable alike."""
+    plant, spec = ps
+    spec = {**spec, "events": [*spec["events"], {"name": "_foreign", "controllable": True}]}
+    if data.draw(st.booleans()):
+        spec["transitions"] = [*spec["transitions"], [0, len(spec["events"]) - 1, 0]]
+    with pytest.raises(Exception, match="Alphabets of generators do not match"):
+        fb.faudes.SupCon(fa(plant), fb.faudes.Generator(fa(spec)))
+    for op in (A.supcon, A.is_controllable):
+        with pytest.raises(tdlkit.TdlkitError):
+            op(tk(plant), tk(spec))
+
+
+@ORACLE
 @given(gs.generators(epsilon=True, marked="random"))
 def test_is_nonblocking(d: Dict) -> None:
     """A.is_nonblocking agrees with faudes.IsNonblocking (every reachable state coreachable)."""
@@ -358,6 +375,10 @@ def test_language_equal(data: st.DataObject) -> None:
     else:
         other = data.draw(gs.generators(alphabet=fb.event_names(d), epsilon=True))
     other = _with_alphabet(other, d)
+    if data.draw(st.booleans()):
+        # languages are sets of strings: an extra declared, unused event changes nothing
+        extra = {"name": "_unused", "controllable": False}
+        other = {**other, "events": [*other["events"], extra]}
     expected = fb.marked_equal(fa(d), fa(other))
     expected_gen = fb.generated_equal(fa(d), fa(other))
     note(f"{kind}: faudes says marked {expected}, generated {expected_gen}; other={other}")
