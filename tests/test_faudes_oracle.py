@@ -149,15 +149,16 @@ def test_dict_round_trip(d: Dict) -> None:
 @given(gs.products(epsilon=True))
 def test_product(ops: list[Dict]) -> None:
     """A.product == faudes.Parallel: languages (generated and marked), alphabet,
-    controllability; and, ε-free, the same accessible state and transition counts."""
+    controllability, and the same accessible state and transition counts (ε included: a
+    private move of its component, a distinct fresh event per operand in faudes)."""
     ours = A.product(*[tk(d) for d in ops])
     theirs = fb.parallel([fa(d, eps=f"{fb.EPS}{i}") for i, d in enumerate(ops)])
     note(f"tdlkit: {ours.to_dict()}")
     assert_same_languages(fa(ours), theirs)
     assert names(ours) == set().union(*(names(d) for d in ops))
     assert controllable(ours) == set().union(*(controllable(d) for d in ops))
-    if not any(gs.has_epsilon(d) for d in ops):
-        assert_sizes(ours, theirs)
+    # ε moves one component (SPEC §2), as a private event does in faudes: same structure
+    assert_sizes(ours, theirs)
 
 
 @ORACLE
