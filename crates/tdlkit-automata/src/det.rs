@@ -142,8 +142,8 @@ pub fn determinize_with(a: &Automaton, config: &Config) -> Result<Automaton, Err
     ))
 }
 
-/// [`determinize_with`] under the default [`Config`]; returns a copy if already
-/// deterministic and accessible-only rewriting is not needed.
+/// [`determinize_with`] under the default [`Config`] (always rebuilds: the result is the
+/// accessible subset automaton, numbered breadth-first).
 ///
 /// # Errors
 /// As [`determinize_with`].

@@ -158,7 +158,14 @@ impl fmt::Display for Error {
             }
             write!(f, ": ")?;
         } else if let Some(line) = self.line() {
-            write!(f, "line {line}: ")?;
+            write!(f, "line {line}")?;
+            if let ErrorKind::Parse {
+                column: Some(c), ..
+            } = &self.kind
+            {
+                write!(f, ", column {c}")?;
+            }
+            write!(f, ": ")?;
         }
         match &self.kind {
             ErrorKind::InvalidEvent { name, reason } => {

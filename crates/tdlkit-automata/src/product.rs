@@ -12,6 +12,10 @@
 //! benchmark family here). Successor tuples of a state are prefetched as a batch before they
 //! are looked up, which hides most of the memory latency that dominates large products.
 //!
+//! Events are merged by name; an event controllable in one component and uncontrollable in
+//! another is an error ([`ErrorKind::EventConflict`]) rather than silently resolved, unlike
+//! libFAUDES `Parallel`, because nobody could say who issues it.
+//!
 //! Statuses of a tuple: marked iff every component is marked; `success` iff every component
 //! is in `success`; `failure` iff every component is final and one failed; `bound` iff any
 //! component is in `bound`. (TDL operators that need other rules build their own products.)
@@ -311,12 +315,15 @@ fn prefetch_read<T>(p: &T) {
     let _ = p;
 }
 
+/// Computes a product state's flags from its components' states.
+pub(crate) type FlagsOf<'a> = &'a dyn Fn(&[u32]) -> u8;
+
 /// Builds the accessible product. `flags_of`, when given, computes a product state's flags
 /// from its components' states instead of the default rule.
 pub(crate) fn explore(
     components: &[&Automaton],
     config: &Config,
-    flags_of: Option<&dyn Fn(&[u32]) -> u8>,
+    flags_of: Option<FlagsOf<'_>>,
 ) -> Result<Explored, Error> {
     let sizes: Vec<usize> = components.iter().map(|c| c.num_states()).collect();
     match Layout::new(&sizes).words {
@@ -341,7 +348,7 @@ pub(crate) fn explore(
 fn explore_with<const W: usize>(
     components: &[&Automaton],
     config: &Config,
-    flags_of: Option<&dyn Fn(&[u32]) -> u8>,
+    flags_of: Option<FlagsOf<'_>>,
 ) -> Result<Explored, Error> {
     let mut space: u64 = 1;
     for c in components {
@@ -360,7 +367,7 @@ fn explore_with<const W: usize>(
 fn explore_in<const W: usize, I: Interner<W>>(
     components: &[&Automaton],
     config: &Config,
-    flags_of: Option<&dyn Fn(&[u32]) -> u8>,
+    flags_of: Option<FlagsOf<'_>>,
     mut interner: I,
 ) -> Result<Explored, Error> {
     let k = components.len();

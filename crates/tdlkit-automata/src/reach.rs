@@ -126,7 +126,7 @@ pub fn is_nonblocking(a: &Automaton) -> bool {
     acc.iter().zip(&co).all(|(x, y)| !*x || *y)
 }
 
-/// Whether the accessible part is trim and non-empty or the generator is empty.
+/// Whether every state is both accessible and coaccessible.
 pub fn is_trim(a: &Automaton) -> bool {
     let acc = accessible_set(a);
     let co = coaccessible_set(a);
