@@ -125,6 +125,7 @@ __all__ = [
     "project",
     "read_gen_text",
     "sizes",
+    "sizes_one_eps",
     "supcon",
     "to_faudes",
     "trim",
@@ -264,6 +265,20 @@ def from_faudes(g: FaudesGen, *, eps: str | None = EPS, empty_as_state: bool = T
 def sizes(g: FaudesGen) -> tuple[int, int]:
     """``(states, transitions)`` of a faudes generator."""
     return int(g.Size()), int(g.TransRelSize())
+
+
+def sizes_one_eps(g: FaudesGen, eps: str = EPS) -> tuple[int, int]:
+    """``(states, transitions)`` counting the fresh ε events (``eps`` prefix) as one label: a
+    transition relation is a set, so two ε moves between the same states are one for tdlkit
+    (in a product, ``(p, q) -ε-> (p, q)`` arises from each component's ε self-loop)."""
+    seen: set[tuple[int, int, int]] = set()
+    it = g.TransRelBegin()
+    while it != g.TransRelEnd():
+        ev = it.Ev()
+        label = 0 if g.EventName(ev).startswith(eps) else int(ev)
+        seen.add((int(it.X1()), label, int(it.X2())))
+        it.Inc()
+    return int(g.Size()), len(seen)
 
 
 def _eps_events(g: FaudesGen, eps: str = EPS) -> list[str]:

@@ -150,7 +150,8 @@ def test_dict_round_trip(d: Dict) -> None:
 def test_product(ops: list[Dict]) -> None:
     """A.product == faudes.Parallel: languages (generated and marked), alphabet,
     controllability, and the same accessible state and transition counts (ε included: a
-    private move of its component, a distinct fresh event per operand in faudes)."""
+    private move of its component, a distinct fresh event per operand in faudes; the ε moves
+    between the same two states counted once)."""
     ours = A.product(*[tk(d) for d in ops])
     theirs = fb.parallel([fa(d, eps=f"{fb.EPS}{i}") for i, d in enumerate(ops)])
     note(f"tdlkit: {ours.to_dict()}")
@@ -158,7 +159,7 @@ def test_product(ops: list[Dict]) -> None:
     assert names(ours) == set().union(*(names(d) for d in ops))
     assert controllable(ours) == set().union(*(controllable(d) for d in ops))
     # ε moves one component (SPEC §2), as a private event does in faudes: same structure
-    assert_sizes(ours, theirs)
+    assert (ours.num_states, ours.num_transitions) == fb.sizes_one_eps(theirs)
 
 
 @ORACLE
