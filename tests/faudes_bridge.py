@@ -109,6 +109,7 @@ __all__ = [
     "alphabet_names",
     "coaccessible",
     "controllable_names",
+    "deterministic",
     "empty_language",
     "event_names",
     "from_faudes",
@@ -371,6 +372,16 @@ def initial_coaccessible(g: FaudesGen) -> bool:
         return False
     h = coaccessible(g)
     return any(h.ExistsState(q) for q in inits)
+
+
+def deterministic(g: FaudesGen, eps: str = EPS) -> FaudesGen:
+    """A deterministic generator with the generated *and* marked languages of ``g``:
+    ``faudes.Deterministic``, or ``faudes.Project`` away from the ε events if there are any."""
+    hidden = _eps_events(g, eps)
+    if hidden:
+        keep = [n for n in alphabet_names(g) if n not in hidden]
+        return faudes.Project(g, _event_set(keep))
+    return faudes.Deterministic(g)
 
 
 def minimize(g: FaudesGen) -> FaudesGen:

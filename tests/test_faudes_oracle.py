@@ -216,6 +216,19 @@ def test_minimize(d: Dict) -> None:
 
 @ORACLE
 @given(gs.generators(deterministic=False, epsilon=True))
+def test_minimize_nondeterministic(d: Dict) -> None:
+    """On any input (nondeterministic, ε), A.minimize is the minimal deterministic generator
+    of both languages, unique up to renaming: faudes.StateMin of a deterministic equivalent."""
+    ours = A.minimize(tk(d))
+    theirs = fb.minimize(fb.deterministic(fa(d)))
+    note(f"tdlkit: {ours.to_dict()}")
+    assert is_deterministic(ours.to_dict())
+    assert (ours.num_states, ours.num_transitions) == fb.sizes(theirs)
+    assert_same_languages(fa(ours), fa(d))
+
+
+@ORACLE
+@given(gs.generators(deterministic=False, epsilon=True))
 def test_determinize(d: Dict) -> None:
     """A.determinize is deterministic and language equal to its input (faudes
     Deterministic / Project for ε); ε-free, it has the subset construction's state count."""
