@@ -112,13 +112,18 @@ impl ObstacleMemory {
 
     /// Centres of the occupied cells within `r` of `p`, in a fixed order.
     pub fn near(&self, p: Vec2, r: f64) -> Vec<Vec2> {
+        self.near_since(p, r, f64::NEG_INFINITY)
+    }
+
+    /// Centres of the cells within `r` of `p` last seen at or after `since`.
+    pub fn near_since(&self, p: Vec2, r: f64, since: f64) -> Vec<Vec2> {
         let lo = self.key(p - Vec2::new(r, r));
         let hi = self.key(p + Vec2::new(r, r));
         let mut out = Vec::new();
         for ix in lo.0..=hi.0 {
-            for (&k, _) in self.cells.range((ix, lo.1)..=(ix, hi.1)) {
+            for (&k, &t) in self.cells.range((ix, lo.1)..=(ix, hi.1)) {
                 let c = self.centre(k);
-                if c.dist(p) <= r {
+                if t >= since && c.dist(p) <= r {
                     out.push(c);
                 }
             }

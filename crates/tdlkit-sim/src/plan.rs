@@ -315,6 +315,18 @@ pub fn plan_path(
             });
         }
     }
+    // A waypoint just before a door is covered by the door's approach point.
+    let mut k = 0;
+    while k + 1 < legs.len() {
+        let next_door = legs[k + 1].door.as_ref().map(|d| d.door.centre());
+        if legs[k].door.is_none()
+            && next_door.is_some_and(|c| c.dist(legs[k].goal) < cfg.approach + 1.0)
+        {
+            legs.remove(k);
+        } else {
+            k += 1;
+        }
+    }
     let last_end = legs.last().map(|l: &Leg| l.end);
     if last_end.is_none_or(|e| e.dist(goal) > 0.3) {
         legs.push(Leg {

@@ -4,7 +4,8 @@
 //! the influence distance `ρ0` of the footprint, a repulsion
 //! `η (1/ρ − 1/ρ0) / ρ²` (Khatib), `ρ` the point's distance from the footprint. The
 //! obstacle points are the agent's [`crate::ObstacleMemory`] (what Detect reported through
-//! `obst`), the known map's surfaces (`use_map`, default on) and the `obstacles`
+//! `obst`, seen within the last `memory_time` seconds, default 30, so stale sonar ghosts
+//! fade), the known map's surfaces (`use_map`, default on) and the `obstacles`
 //! parameter. A tangential term of the same size as the repulsion, turned towards the
 //! goal's side, slides the robot around an obstacle instead of stopping in front of it
 //! (the classic local-minimum fix). The base turns towards the field direction and drives
@@ -22,6 +23,7 @@ pub(crate) struct Field {
     pub use_map: bool,
     pub speed: Option<f64>,
     pub extra: Vec<(Vec2, f64)>,
+    pub memory_time: f64,
     side: f64,
 }
 
@@ -33,6 +35,7 @@ impl Default for Field {
             use_map: true,
             speed: None,
             extra: Vec::new(),
+            memory_time: 30.0,
             side: 0.0,
         }
     }
@@ -47,6 +50,7 @@ impl Field {
     ) -> Result<(), BehaviourError> {
         self.influence = p.number(name, "influence", 1.0)?;
         self.eta = p.number(name, "eta", 0.04)?;
+        self.memory_time = p.number(name, "memory_time", 30.0)?;
         self.speed = p
             .named("speed")
             .map(|_| p.number(name, "speed", 0.0))
@@ -66,6 +70,7 @@ impl Field {
     fn repulsion(&self, obs: &Observation<'_>, p: Vec2, radius: f64) -> (Vec2, f64) {
         let rho0 = self.influence;
         let mut f = Vec2::ZERO;
+        let mut strongest = 0.0f64;
         let mut min_rho = f64::INFINITY;
         let mut add = |q: Vec2, r: f64| {
             let away = p - q;
@@ -74,13 +79,13 @@ impl Field {
             min_rho = min_rho.min(rho);
             if rho < rho0 && d > 0.0 {
                 let mag = self.eta * (1.0 / rho - 1.0 / rho0) / (rho * rho);
+                strongest = strongest.max(mag);
                 f += away * (mag / d);
             }
         };
-        for q in obs
-            .obstacles
-            .near(p, radius + rho0 + obs.obstacles.cell_size())
-        {
+        let since = obs.time() - self.memory_time;
+        let reach = radius + rho0 + obs.obstacles.cell_size();
+        for q in obs.obstacles.near_since(p, reach, since) {
             add(q, 0.0);
         }
         for &(q, r) in &self.extra {
@@ -97,11 +102,9 @@ impl Field {
                 add(c.c, c.r);
             }
         }
-        let n = f.norm();
-        if n > 4.0 {
-            f = f * (4.0 / n);
-        }
-        (f, min_rho)
+        // The blended direction of all the points, with the strength of the nearest: a wall
+        // seen as many cells repels like one obstacle, not like many.
+        (f.normalized() * strongest.min(4.0), min_rho)
     }
 
     /// The command that follows the field towards `goal` (or along `heading` when `goal`
@@ -124,11 +127,14 @@ impl Field {
         let rn = rep.norm();
         let mut f = attract + rep;
         if rn > 1e-6 {
-            if self.side == 0.0 || rn < 0.05 {
-                let s = rep.perp().dot(attract);
+            let u = rep * (1.0 / rn);
+            let s = u.perp().dot(attract);
+            // Hysteresis: keep the side while the goal is nearly straight behind the obstacle.
+            if self.side == 0.0 || s.abs() > 0.2 {
                 self.side = if s >= 0.0 { 1.0 } else { -1.0 };
             }
-            f += rep.perp() * self.side;
+            let opposing = (-u.dot(attract)).max(0.0);
+            f += u.perp() * (self.side * rn * (0.3 + 0.7 * opposing));
         } else {
             self.side = 0.0;
         }
@@ -219,7 +225,8 @@ enum GoalSpec {
 ///
 /// `goal = "heading"` (the prelude's default) drives along the heading at the start for
 /// `distance` metres (default 10), then reports `at_goal`. Named options: `tolerance`,
-/// `stuck_time`, `distance`, `speed`, `influence`, `eta`, `use_map` (0 to ignore the map).
+/// `stuck_time`, `distance`, `speed`, `influence`, `eta`, `memory_time`, `use_map` (0 to
+/// ignore the map).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct GoTo {
     goal: Option<GoalSpec>,

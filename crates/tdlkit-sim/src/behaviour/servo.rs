@@ -167,9 +167,20 @@ impl Behaviour for Servo {
             return Step::terminal("landmark_lost").with_note("not passable: contact at the door");
         }
         let seen = self.update_estimate(obs);
+        let in_view = |c: Vec2| {
+            let l = pose.to_local(c);
+            obs.platform.door_detector.as_ref().is_some_and(|d| {
+                let r = l.norm();
+                r > d.min_range && r < d.max_range && l.y.atan2(l.x).abs() < d.half_fov * 0.8
+            })
+        };
+        let should_see = match (self.estimate, self.expected) {
+            (Some((c, _)), _) | (None, Some((c, _))) => in_view(c),
+            (None, None) => true,
+        };
         if seen {
             self.unseen = 0.0;
-        } else {
+        } else if should_see {
             self.unseen += dt;
         }
         let drive = &obs.platform.drive;

@@ -111,18 +111,22 @@ impl Behaviour for Bumper {
 /// Which sensors Detect uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 enum Source {
+    /// Stereo when the platform has it, else sonar (the paper: vision on the Labmate,
+    /// sonar on the Robuter).
     #[default]
+    Auto,
     All,
     Sonar,
     Stereo,
 }
 
-/// `Detect`: reports `obst` when an obstacle is on the path, i.e. a detected point lies in
-/// the corridor ahead (`look_ahead`, default 2.5 m; half-width the footprint radius plus
+/// `Detect`: reports `obst` when an obstacle is on the path, i.e. one sonar echo or two
+/// stereo cells lie in the corridor ahead (`look_ahead`, default 2.5 m; half-width the footprint radius plus
 /// `margin`, default 0.3 m). The event carries every point detected this tick
 /// ([`Step::obstacles`], odometry frame): stereo cells and sonar echoes closer than
-/// `sonar_range` (default 3 m). `source = "sonar"` or `"stereo"` restricts the sensors
-/// (default: all the platform has). `sensor_failure` when the sensors report a fault.
+/// `sonar_range` (default 2 m; an echo is placed on the transducer's axis). `source` is
+/// `"auto"` (default: stereo when the platform has it, else sonar — the paper's Labmate
+/// detects by vision, the Robuter by sonar), `"stereo"`, `"sonar"` or `"all"`. `sensor_failure` when the sensors report a fault.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Detect {
     look_ahead: f64,
@@ -142,9 +146,10 @@ impl Behaviour for Detect {
     fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
         self.look_ahead = p.number("Detect", "look_ahead", 2.5)?;
         self.margin = p.number("Detect", "margin", 0.3)?;
-        self.sonar_range = p.number("Detect", "sonar_range", 3.0)?;
+        self.sonar_range = p.number("Detect", "sonar_range", 2.0)?;
         self.source = match p.named("source") {
-            None => Source::All,
+            None => Source::Auto,
+            Some(Value::Text(t)) if t == "auto" => Source::Auto,
             Some(Value::Text(t)) if t == "all" => Source::All,
             Some(Value::Text(t)) if t == "sonar" => Source::Sonar,
             Some(Value::Text(t)) if t == "stereo" => Source::Stereo,
@@ -168,11 +173,17 @@ impl Behaviour for Detect {
             return Step::terminal("sensor_failure").with_note("obstacle sensors failed");
         }
         let pose = obs.odom();
+        let source = match self.source {
+            Source::Auto if obs.platform.stereo.is_some() => Source::Stereo,
+            Source::Auto => Source::Sonar,
+            s => s,
+        };
         let mut local: Vec<Vec2> = Vec::new();
-        if self.source != Source::Sonar {
+        if source != Source::Sonar {
             local.extend(obs.frame.stereo.iter().map(|c| c.local));
         }
-        if self.source != Source::Stereo {
+        let n_stereo = local.len();
+        if source != Source::Stereo {
             if let Some(cfg) = &obs.platform.sonar {
                 for (r, t) in obs.frame.sonar.iter().zip(&cfg.transducers) {
                     if r.echo && r.range <= self.sonar_range {
@@ -182,10 +193,15 @@ impl Behaviour for Detect {
             }
         }
         let half = obs.platform.drive.radius + self.margin;
-        let on_path = local
+        // A sonar echo counts 2, a stereo cell 1; 2 are needed (one stray cell is floor
+        // texture, not an obstacle).
+        let weight: usize = local
             .iter()
-            .any(|p| p.x > 0.0 && p.x < self.look_ahead && p.y.abs() < half);
-        if !on_path {
+            .enumerate()
+            .filter(|(_, p)| p.x > 0.0 && p.x < self.look_ahead && p.y.abs() < half)
+            .map(|(i, _)| if i < n_stereo { 1 } else { 2 })
+            .sum();
+        if weight < 2 {
             return Step::default();
         }
         Step {

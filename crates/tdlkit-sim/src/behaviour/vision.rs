@@ -40,6 +40,75 @@ fn pose_from(pairs: &[(Vec2, Vec2)]) -> Pose {
     Pose::new(p.x, p.y, th)
 }
 
+/// Refines `pose` by Gauss–Newton on the bearings and ranges of `obs` (map position,
+/// measured range, measured bearing), weighted by their noise.
+fn refine(mut pose: Pose, obs: &[(Vec2, f64, f64)], sigma_b: f64, sigma_r: f64) -> Pose {
+    for _ in 0..8 {
+        let mut h = [[0.0f64; 3]; 3];
+        let mut g = [0.0f64; 3];
+        for &(l, range, bearing) in obs {
+            let d = l - pose.position();
+            let q = d.norm2().max(1e-9);
+            let r = q.sqrt();
+            let rows = [
+                // bearing = atan2(dy, dx) − θ
+                (
+                    [d.y / q, -d.x / q, -1.0],
+                    wrap_angle(bearing - (d.angle() - pose.theta)),
+                    sigma_b.max(1e-6),
+                ),
+                // range = |d|
+                (
+                    [-d.x / r, -d.y / r, 0.0],
+                    range - r,
+                    (sigma_r * range).max(1e-6),
+                ),
+            ];
+            for (j, res, s) in rows {
+                let w = 1.0 / (s * s);
+                for a in 0..3 {
+                    g[a] += w * j[a] * res;
+                    for b in 0..3 {
+                        h[a][b] += w * j[a] * j[b];
+                    }
+                }
+            }
+        }
+        let Some(dx) = solve3(h, g) else { break };
+        pose = Pose::new(
+            pose.x + dx[0],
+            pose.y + dx[1],
+            wrap_angle(pose.theta + dx[2]),
+        );
+        if dx.iter().map(|x| x.abs()).fold(0.0, f64::max) < 1e-6 {
+            break;
+        }
+    }
+    pose
+}
+
+/// Solves `h x = g` for a symmetric 3×3 `h` (Cramer's rule); `None` when singular.
+fn solve3(h: [[f64; 3]; 3], g: [f64; 3]) -> Option<[f64; 3]> {
+    let det = |m: [[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det(h);
+    if d.abs() < 1e-12 {
+        return None;
+    }
+    let mut x = [0.0; 3];
+    for (k, xk) in x.iter_mut().enumerate() {
+        let mut m = h;
+        for r in 0..3 {
+            m[r][k] = g[r];
+        }
+        *xk = det(m) / d;
+    }
+    Some(x)
+}
+
 impl Behaviour for Localize {
     fn name(&self) -> &'static str {
         "Localize"
@@ -59,16 +128,23 @@ impl Behaviour for Localize {
             return Step::default();
         }
         let mut pairs = Vec::new();
+        let mut measured = Vec::new();
         for s in &obs.frame.landmarks {
             if let Some(l) = obs.map.landmarks().iter().find(|l| l.name == s.name) {
                 if !pairs.iter().any(|(w, _): &(Vec2, Vec2)| *w == l.at) {
                     pairs.push((l.at, Vec2::from_angle(s.bearing) * s.range));
+                    measured.push((l.at, s.range, s.bearing));
                 }
             }
         }
         if pairs.len() >= self.min_landmarks {
             self.running = false;
-            let pose = pose_from(&pairs);
+            let (sb, sr) = obs
+                .platform
+                .camera
+                .as_ref()
+                .map_or((0.01, 0.02), |c| (c.bearing_noise, c.range_noise));
+            let pose = refine(pose_from(&pairs), &measured, sb, sr);
             let mut st = Step {
                 events: vec!["robot_re_initialized"],
                 values: vec![Value::Pose(pose)],
