@@ -274,7 +274,9 @@ built identically for both libraries in `bench/models.py`. Times are wall-clock 
 the operation alone (the component automata are built beforehand), tdlkit's the best of the
 repeats, libFAUDES' one run; both libraries produce the same numbers of states and
 transitions for every row (the script checks it). "product" is the synchronous product of
-all components (TL: machines and buffers; DP: philosophers and forks); "supcon" is the
+all components (TL: machines and buffers in line order; DP: philosophers and forks in ring
+order, each fork next to its philosophers, which keeps libFAUDES' pairwise intermediate
+products small; tdlkit's n-ary product does not depend on the order); "supcon" is the
 supremal controllable nonblocking supervisor of the composed plant against the composed spec
 (the spec self-looped to the plant's alphabet for libFAUDES, which requires equal
 alphabets). Rows marked "tdlkit only" run in a child process, whose peak resident memory is

@@ -11,15 +11,17 @@ States are 0-based here (the issue numbers them from 1: state ``k`` there is ``k
   (controllable). Buffers ``B_i`` (i = 1..N-1) of capacity K, states 0..K parts (0 initial and
   marked), alphabet {f_i, s_{i+1}}: ``k -f_i-> k+1`` for k < K, ``k -s_{i+1}-> k-1`` for
   k > 0. Plant = product of the machines, spec = product of the buffers, the supervisor is
-  ``supcon(plant, spec)``, and "the product" is the product of all machines and buffers
-  (TL(8, 1): 839,808 states, 6,998,400 transitions).
+  ``supcon(plant, spec)``, and "the product" is the product of all machines and buffers,
+  listed in line order M_1, B_1, M_2, ..., M_N (TL(8, 1): 839,808 states, 6,998,400
+  transitions).
 - **Dining philosophers DP(N)** (:func:`dining_philosophers`): philosophers ``P_i`` and forks
   ``F_j`` for i, j = 0..N-1. ``P_i``: Thinking (initial, marked) ``-h_i->`` Hungry
   (uncontrollable) ``-tl_i->`` HasLeft ``-tr_i->`` Eating (controllable) ``-p_i->``
   Thinking (uncontrollable). ``F_j``: Free (initial, marked), Used; alphabet
   {tl_j, tr_{(j-1) mod N}, p_j, p_{(j-1) mod N}}: ``Free -tl_j-> Used``,
   ``Free -tr_{j-1}-> Used``, ``Used -p_j-> Free``, ``Used -p_{j-1}-> Free``. Plant = product
-  of all; spec = one marked state with every event self-looped.
+  of all, listed in ring order P_0, F_1, P_1, F_2, ..., P_{N-1}, F_0; spec = one marked state
+  with every event self-looped.
 """
 
 from __future__ import annotations
@@ -74,11 +76,16 @@ class Model:
     name: str
     plant: list[Component]
     spec: list[Component]
+    #: The operands of "the product", in the order they are passed to both libraries (default:
+    #: plant then spec). tdlkit's n-ary product is order-independent; libFAUDES composes
+    #: pairwise, so the models list neighbours next to each other, which keeps its
+    #: intermediate products small (a fair order for the peer).
+    order: list[Component] | None = None
 
     @property
     def all(self) -> list[Component]:
         """Plant and spec components: the operands of "the product"."""
-        return self.plant + self.spec
+        return self.order if self.order is not None else self.plant + self.spec
 
 
 def machine(i: int) -> Component:
@@ -104,11 +111,10 @@ def buffer(i: int, capacity: int) -> Component:
 
 def transfer_line(n: int, k: int = 1) -> Model:
     """TL(N, K): N machines, N-1 buffers of capacity K."""
-    return Model(
-        name=f"TL({n},{k})",
-        plant=[machine(i) for i in range(1, n + 1)],
-        spec=[buffer(i, k) for i in range(1, n)],
-    )
+    machines = [machine(i) for i in range(1, n + 1)]
+    buffers = [buffer(i, k) for i in range(1, n)]
+    line = [c for pair in zip(machines, buffers, strict=False) for c in pair] + machines[-1:]
+    return Model(name=f"TL({n},{k})", plant=machines, spec=buffers, order=line)
 
 
 def philosopher(i: int) -> Component:
@@ -139,7 +145,8 @@ def fork(j: int, n: int) -> Component:
 
 def dining_philosophers(n: int) -> Model:
     """DP(N): the plant is all philosophers and forks; the spec allows everything."""
-    plant = [philosopher(i) for i in range(n)] + [fork(j, n) for j in range(n)]
+    # ring order: P_0, F_1, P_1, F_2, ..., P_{N-1}, F_0 (each fork next to its philosophers)
+    plant = [c for i in range(n) for c in (philosopher(i), fork((i + 1) % n, n))]
     events: dict[str, bool] = {}
     for c in plant:
         events.update(c.events)
