@@ -1,0 +1,101 @@
+//! # tdlkit-verify: the guarantees the paper could not give
+//!
+//! Verification and supervisor synthesis for TDL tasks (`../shared/SPEC.md` §5). The
+//! pipeline is `source → Program → Compiled (automaton + provenance) → findings`; this crate
+//! sits after the compiler and never changes what it compiled.
+//!
+//! * [`verify`]: deadlocks, livelocks, unreachable success, uncontrollable events blocked
+//!   by synchronisation (races between starts), the `::` bound, failure causes and
+//!   nondeterminism, each with a shortest witness trace and the source spans of the
+//!   instances active at its end; plus the file's `property` declarations.
+//! * [`synth`]: the supremal controllable nonblocking supervisor of the task under the named
+//!   properties (the engine's `supcon`), and what it disables.
+//!
+//! # Example
+//! ```
+//! use tdlkit_lang::Program;
+//! use tdlkit_verify::{verify, Kind, VerifyOptions};
+//! let prog = Program::from_source("T := LookFor<t> ;; Track(t);", "t.tdl");
+//! let report = verify(&prog, None, &VerifyOptions::default()).unwrap();
+//! assert!(report.of_kind(Kind::UnreachableSuccess).next().is_some());
+//! assert!(!report.has_errors(false));
+//! ```
+#![deny(missing_docs)]
+
+mod checks;
+mod model;
+mod report;
+
+pub use report::{format_trace, Finding, Kind, Report, SpanRef};
+
+use tdlkit_lang::{CompileOptions, Diagnostic, Program};
+
+use crate::model::Model;
+
+/// Options of [`verify`] and [`synth`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct VerifyOptions {
+    /// The bound `k` on live copies of `S` in `R :: S` (default 3, as `tdl compile`).
+    pub copies: u32,
+    /// Warnings count as errors for [`Report::has_errors`] callers that pass it along.
+    pub strict: bool,
+    /// The most states the compiled automaton (and synthesis products) may have.
+    pub max_states: usize,
+    /// Report `failure-cause` and `nondeterminism` notes (default true).
+    pub notes: bool,
+}
+
+impl Default for VerifyOptions {
+    fn default() -> Self {
+        VerifyOptions {
+            copies: 3,
+            strict: false,
+            max_states: 2_000_000,
+            notes: true,
+        }
+    }
+}
+
+impl VerifyOptions {
+    pub(crate) fn compile_options(&self) -> CompileOptions {
+        CompileOptions {
+            copies: self.copies,
+            max_states: self.max_states,
+            ..CompileOptions::default()
+        }
+    }
+}
+
+/// Verifies `task` (or the root file's only task) of `program`.
+///
+/// # Errors
+/// The program's errors, or the compiler's (`E0019` no such task, `E0020` too large).
+///
+/// # Complexity
+/// Linear in the compiled automaton for the built-in checks; see each property kind for
+/// the properties.
+pub fn verify(
+    program: &Program,
+    task: Option<&str>,
+    opts: &VerifyOptions,
+) -> Result<Report, Vec<Diagnostic>> {
+    let compiled = program.compile(task, &opts.compile_options())?;
+    let m = Model::new(program, &compiled);
+    let mut findings = Vec::new();
+    findings.extend(checks::deadlocks(&m));
+    let co = checks::coaccessible_to_final(&m);
+    findings.extend(checks::livelocks(&m, &co));
+    findings.extend(checks::unreachable_success(&m));
+    findings.extend(checks::blocked_uncontrollable(&m));
+    findings.extend(checks::bound(&m, opts.copies));
+    if opts.notes {
+        findings.extend(checks::failure_causes(&m));
+        findings.extend(checks::nondeterminism(&m));
+    }
+    report::sort_findings(&mut findings);
+    Ok(Report {
+        task: compiled.task.clone(),
+        states: compiled.automaton.num_states(),
+        findings,
+    })
+}

@@ -1,0 +1,221 @@
+//! The compiled task seen by the analyses: the automaton, its provenance, shortest paths
+//! from the initial state, and the processes behind every instance.
+//!
+//! Shortest means fewest *events*: ε-moves cost nothing (a 0-1 breadth-first search), so a
+//! witness trace is as short as a user can replay it. Ties are broken by the automaton's
+//! row order (event id, then target), so every trace is reproducible.
+//!
+//! # Complexity
+//! Building a [`Model`] is `O(n + m)` for `n` states and `m` transitions.
+
+use std::collections::{BTreeMap, VecDeque};
+
+use tdlkit_automata::{Automaton, EventId, Scope, StateId};
+use tdlkit_lang::{Compiled, ProcessDef, Program};
+
+use crate::report::SpanRef;
+
+/// Unreachable.
+pub(crate) const INF: u32 = u32::MAX;
+
+/// The compiled task with precomputed shortest paths.
+pub(crate) struct Model<'a> {
+    pub prog: &'a Program,
+    pub c: &'a Compiled,
+    pub a: &'a Automaton,
+    /// Fewest events from the initial state (`INF` if unreachable).
+    pub dist: Vec<u32>,
+    /// Predecessor on a shortest path: (state, event).
+    parent: Vec<(u32, EventId)>,
+    /// Reachable states in order of increasing `dist`.
+    pub order: Vec<StateId>,
+    /// The process of each instance.
+    pub procs: Vec<&'a ProcessDef>,
+    /// Per instance, the compiled id of each of its process's declared events (by index
+    /// into `ProcessDef::events`).
+    pub events: Vec<Vec<Option<EventId>>>,
+}
+
+/// `GoTo1[2][1]` → `GoTo1`.
+pub(crate) fn base_name(name: &str) -> &str {
+    match name.find('[') {
+        Some(i) => &name[..i],
+        None => name,
+    }
+}
+
+/// An event name with copy slots removed: `GoTo1[2].at_goal` → `GoTo1.at_goal`.
+pub(crate) fn strip_slots(name: &str) -> String {
+    let mut out = String::with_capacity(name.len());
+    let mut depth = 0;
+    for ch in name.chars() {
+        match ch {
+            '[' => depth += 1,
+            ']' if depth > 0 => depth -= 1,
+            _ if depth == 0 => out.push(ch),
+            _ => {}
+        }
+    }
+    out
+}
+
+impl<'a> Model<'a> {
+    pub fn new(prog: &'a Program, c: &'a Compiled) -> Model<'a> {
+        let a = &c.automaton;
+        let n = a.num_states();
+        let mut dist = vec![INF; n];
+        let mut parent = vec![(u32::MAX, EventId::EPSILON); n];
+        let mut settled = vec![false; n];
+        let mut order = Vec::new();
+        if let Some(init) = a.initial() {
+            let mut dq = VecDeque::new();
+            dist[init.index()] = 0;
+            dq.push_back(init);
+            while let Some(s) = dq.pop_front() {
+                if settled[s.index()] {
+                    continue;
+                }
+                settled[s.index()] = true;
+                order.push(s);
+                let d = dist[s.index()];
+                for e in a.edges(s) {
+                    let w = u32::from(!e.event.is_epsilon());
+                    let t = e.target.index();
+                    if d + w < dist[t] {
+                        dist[t] = d + w;
+                        parent[t] = (s.0, e.event);
+                        if w == 0 {
+                            dq.push_front(e.target);
+                        } else {
+                            dq.push_back(e.target);
+                        }
+                    }
+                }
+            }
+        }
+        let procs: Vec<&ProcessDef> = c
+            .instances
+            .iter()
+            .map(|i| {
+                prog.process(&i.process)
+                    .or_else(|| prog.processes().iter().find(|p| p.name == i.process))
+                    .expect("every instance's process is in the program")
+            })
+            .collect();
+        let events = c
+            .instances
+            .iter()
+            .zip(&procs)
+            .map(|(inst, p)| {
+                p.events
+                    .iter()
+                    .map(|e| {
+                        let name = match e.scope {
+                            Scope::Local => format!("{}.{}", inst.name, e.name),
+                            Scope::Shared => format!("{}.{}", inst.agent, e.name),
+                            Scope::Global => e.name.clone(),
+                        };
+                        a.alphabet().id(&name)
+                    })
+                    .collect()
+            })
+            .collect();
+        Model {
+            prog,
+            c,
+            a,
+            dist,
+            parent,
+            order,
+            procs,
+            events,
+        }
+    }
+
+    /// The steps `(event, state reached)` of a shortest path to `s` (ε steps included).
+    pub fn path_to(&self, s: StateId) -> Vec<(EventId, StateId)> {
+        let mut steps = Vec::new();
+        let init = self
+            .a
+            .initial()
+            .expect("reachable states imply an initial state");
+        let mut cur = s;
+        while cur != init {
+            let (p, e) = self.parent[cur.index()];
+            steps.push((e, cur));
+            cur = StateId(p);
+        }
+        steps.reverse();
+        steps
+    }
+
+    /// Event names of `steps`, ε left out.
+    pub fn names(&self, steps: &[(EventId, StateId)]) -> Vec<String> {
+        steps
+            .iter()
+            .filter(|(e, _)| !e.is_epsilon())
+            .map(|(e, _)| self.a.alphabet().name(*e).to_owned())
+            .collect()
+    }
+
+    /// The last state of `steps` (or the initial state) that is not final.
+    pub fn last_live(&self, steps: &[(EventId, StateId)]) -> StateId {
+        let init = self.a.initial().expect("non-empty");
+        std::iter::once(init)
+            .chain(steps.iter().map(|&(_, s)| s))
+            .rfind(|&s| self.a.status(s).is_none())
+            .unwrap_or(init)
+    }
+
+    /// The active instances of `s` as `(instance index, local state index)`.
+    pub fn active(&self, s: StateId) -> Vec<(usize, usize)> {
+        self.c
+            .active(s)
+            .map(|v| {
+                v.iter()
+                    .map(|x| (x.instance as usize, x.state as usize))
+                    .collect()
+            })
+            .unwrap_or_default()
+    }
+
+    /// Source spans of the instances active in `s`, one per leaf (copies of one leaf share
+    /// a span, so their labels are joined).
+    pub fn spans_at(&self, s: StateId) -> Vec<SpanRef> {
+        let mut by_leaf: BTreeMap<(u32, u32, u32), Vec<String>> = BTreeMap::new();
+        for (i, q) in self.active(s) {
+            let inst = &self.c.instances[i];
+            by_leaf
+                .entry((inst.file.0, inst.span.start, inst.span.end))
+                .or_default()
+                .push(format!("`{}` is in `{}`", inst.name, inst.states[q]));
+        }
+        let map = self.prog.sources();
+        by_leaf
+            .into_iter()
+            .map(|((f, st, en), labels)| {
+                let file = tdlkit_lang::FileId(f);
+                let span = tdlkit_lang::Span::new(st, en);
+                let src = map.file(file);
+                let (line, col) = src.line_col(st);
+                SpanRef {
+                    file: src.name().to_owned(),
+                    line,
+                    col,
+                    label: labels.join(", "),
+                    at: (file, span),
+                }
+            })
+            .collect()
+    }
+
+    /// `GoTo1:moving, Detect1:watching` for `s`.
+    pub fn describe(&self, s: StateId) -> String {
+        self.c.describe_state(s)
+    }
+
+    /// The name of event `e`.
+    pub fn event_name(&self, e: EventId) -> &str {
+        self.a.alphabet().name(e)
+    }
+}
