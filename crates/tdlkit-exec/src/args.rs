@@ -1,0 +1,162 @@
+//! Turning a leaf's arguments (source text such as `goal`, `(1, 2.5)`, `"door-105"`, `3`)
+//! into behaviour parameters, against the values bound so far and the run's parameters.
+//!
+//! Resolution of an identifier, first match wins: a variable bound by an enclosing binder
+//! (`R<v>`), a run parameter (`--param name=value`), a named goal or start of the world, the
+//! name of a door of the world; otherwise the identifier itself as text (so `Follow(agent_A)`
+//! receives `"agent_A"`).
+
+use tdlkit_sim::{Value, Vec2, World};
+
+/// Values visible to a leaf: bound variables and run parameters.
+#[derive(Clone, Debug, Default)]
+pub struct Env {
+    bound: Vec<(String, Value)>,
+    params: Vec<(String, Value)>,
+}
+
+impl Env {
+    /// An environment with the run's parameters.
+    pub fn new(params: Vec<(String, Value)>) -> Env {
+        Env {
+            bound: Vec::new(),
+            params,
+        }
+    }
+
+    /// Binds (or rebinds) `name`.
+    pub fn bind(&mut self, name: &str, value: Value) {
+        if let Some(slot) = self.bound.iter_mut().find(|(n, _)| n == name) {
+            slot.1 = value;
+        } else {
+            self.bound.push((name.to_owned(), value));
+        }
+    }
+
+    /// The bound value of `name`.
+    pub fn bound(&self, name: &str) -> Option<&Value> {
+        self.bound.iter().find(|(n, _)| n == name).map(|(_, v)| v)
+    }
+
+    /// The run parameter `name`.
+    pub fn param(&self, name: &str) -> Option<&Value> {
+        self.params.iter().find(|(n, _)| n == name).map(|(_, v)| v)
+    }
+
+    /// Every bound variable, in binding order (for the trace).
+    pub fn bindings(&self) -> &[(String, Value)] {
+        &self.bound
+    }
+}
+
+/// Parses a literal: a number, a point `(x, y)` or a pose `(x, y, θ)`, a quoted string.
+pub fn parse_literal(text: &str) -> Option<Value> {
+    let t = text.trim();
+    if let Ok(x) = t.parse::<f64>() {
+        return x.is_finite().then_some(Value::Number(x));
+    }
+    if t.len() >= 2 && t.starts_with('"') && t.ends_with('"') {
+        return Some(Value::Text(t[1..t.len() - 1].to_owned()));
+    }
+    if t.starts_with('(') && t.ends_with(')') {
+        let parts: Vec<f64> = t[1..t.len() - 1]
+            .split(',')
+            .map(|p| p.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .ok()?;
+        if parts.iter().any(|x| !x.is_finite()) {
+            return None;
+        }
+        return match parts[..] {
+            [x, y] => Some(Value::Point(Vec2::new(x, y))),
+            [x, y, th] => Some(Value::Pose(tdlkit_sim::Pose::new(x, y, th))),
+            _ => None,
+        };
+    }
+    None
+}
+
+/// Parses a run parameter given on the command line: a literal, `x,y` for a point, or text.
+pub fn parse_param(text: &str) -> Value {
+    if let Some(v) = parse_literal(text) {
+        return v;
+    }
+    let parts: Vec<&str> = text.split(',').collect();
+    if parts.len() == 2 || parts.len() == 3 {
+        let nums: Option<Vec<f64>> = parts.iter().map(|p| p.trim().parse::<f64>().ok()).collect();
+        if let Some(n) = nums {
+            if n.iter().all(|x| x.is_finite()) {
+                return if n.len() == 2 {
+                    Value::Point(Vec2::new(n[0], n[1]))
+                } else {
+                    Value::Pose(tdlkit_sim::Pose::new(n[0], n[1], n[2]))
+                };
+            }
+        }
+    }
+    Value::Text(text.to_owned())
+}
+
+/// The value of one argument of a leaf.
+pub fn resolve(text: &str, env: &Env, world: &World) -> Value {
+    if let Some(v) = parse_literal(text) {
+        return v;
+    }
+    let name = text.trim();
+    if let Some(v) = env.bound(name) {
+        return v.clone();
+    }
+    if let Some(v) = env.param(name) {
+        return v.clone();
+    }
+    if let Some(p) = world.goal(name) {
+        return Value::Point(p);
+    }
+    if let Some(p) = world.start(name) {
+        return Value::Pose(p);
+    }
+    if let Some(d) = world.doors().iter().find(|d| d.name == name) {
+        return Value::Door(d.clone());
+    }
+    Value::Text(name.to_owned())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn literals() {
+        assert_eq!(parse_literal("3.5"), Some(Value::Number(3.5)));
+        assert_eq!(
+            parse_literal("(1, -2)"),
+            Some(Value::Point(Vec2::new(1.0, -2.0)))
+        );
+        assert_eq!(
+            parse_literal("\"door-105\""),
+            Some(Value::Text("door-105".into()))
+        );
+        assert_eq!(parse_literal("goal"), None);
+        assert_eq!(parse_literal("(1, nan)"), None);
+    }
+
+    #[test]
+    fn params_from_the_command_line() {
+        assert_eq!(parse_param("0,4"), Value::Point(Vec2::new(0.0, 4.0)));
+        assert_eq!(parse_param("2"), Value::Number(2.0));
+        assert_eq!(parse_param("hall"), Value::Text("hall".into()));
+    }
+
+    #[test]
+    fn bound_variables_shadow_parameters() {
+        let mut env = Env::new(vec![("goal".into(), Value::Number(1.0))]);
+        let world = tdlkit_sim::WorldBuilder::new("w").build().unwrap();
+        assert_eq!(resolve("goal", &env, &world), Value::Number(1.0));
+        env.bind("goal", Value::Number(2.0));
+        assert_eq!(resolve("goal", &env, &world), Value::Number(2.0));
+        assert_eq!(
+            resolve("agent_A", &env, &world),
+            Value::Text("agent_A".into())
+        );
+    }
+}

@@ -1,0 +1,759 @@
+//! The executor of SPEC §4: runs a compiled supervisor against behaviours on simulated
+//! robots, tick by tick, and records what happened.
+//!
+//! One tick, in this order:
+//! 1. **own moves**: ε-transitions and enabled controllable events, in the deterministic
+//!    priority of [`Supervisor::next_own_move`], until none is left (bounded per tick). A
+//!    `start` event starts its instance's behaviour with its arguments resolved now (so a
+//!    `::` copy captures the value its spawn bound);
+//! 2. **behaviours step**: every running behaviour, in instance order, sees its robot's
+//!    sensors, odometry, the agent's obstacle memory and the other agents;
+//! 3. **events**: reported labels are fed to the supervisor in instance order; one it does
+//!    not enable is traced as *unexpected* and ignored (strict mode: the run fails). Labels
+//!    of an instance stopped earlier in the same tick (interrupted by `#`) are void;
+//! 4. **stops and values**: instances that left their running states are stopped; a
+//!    success binds the values it returned to the leaf's binder variables;
+//! 5. **world**: the winning command of each robot (reflexes over motion, then instance
+//!    order) is applied and the world advances by `dt`.
+//!
+//! The run ends in a final state (its status) or at the time limit (`timeout`). Everything
+//! is a deterministic function of the task, the world, the configuration and the seed.
+
+use serde::Serialize;
+
+use tdlkit_automata::{EventId, Status};
+use tdlkit_lang::{Instance, ProcessDef, Program};
+use tdlkit_sim::{
+    arbitrate, AgentState, Behaviour, Command, KnownMap, Observation, ObstacleMemory, Params,
+    Platform, Pose, RobotId, SensorFrame, Sim, Value, Vec2, World,
+};
+
+use crate::args::{resolve, Env};
+use crate::supervisor::{Refusal, Supervisor};
+
+/// One robot of the run.
+#[derive(Clone, Debug)]
+pub struct AgentConfig {
+    /// The agent's name in the task (`self` for leaves without a subscript).
+    pub name: String,
+    /// Its platform.
+    pub platform: Platform,
+    /// Where it starts (true pose; odometry starts there too).
+    pub start: Pose,
+}
+
+/// How to run.
+#[derive(Clone, Debug)]
+pub struct RunConfig {
+    /// Seed of every random stream of the world.
+    pub seed: u64,
+    /// Tick length, seconds (default 0.1: 10 Hz).
+    pub dt: f64,
+    /// The time limit, seconds.
+    pub max_time: f64,
+    /// Fail on the first unexpected event.
+    pub strict: bool,
+    /// The destination: given as `goal` to leaves without arguments (Plan), and the point
+    /// `goal_reached` is measured against.
+    pub goal: Option<Vec2>,
+    /// Distance to the goal that counts as reached, metres.
+    pub goal_tolerance: f64,
+    /// Task parameters (`--param name=value`).
+    pub params: Vec<(String, Value)>,
+    /// The robots, by agent name; the first is also the default agent.
+    pub agents: Vec<AgentConfig>,
+    /// Own moves allowed in one tick before the supervisor yields (a controllable cycle).
+    pub max_moves_per_tick: u32,
+    /// Record a sample every this many ticks (0: none).
+    pub sample_every: u32,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        RunConfig {
+            seed: 0,
+            dt: 0.1,
+            max_time: 600.0,
+            strict: false,
+            goal: None,
+            goal_tolerance: 0.5,
+            params: Vec::new(),
+            agents: Vec::new(),
+            max_moves_per_tick: 1000,
+            sample_every: 1,
+        }
+    }
+}
+
+/// Makes the behaviour of an instance (built-ins, or the user's Python classes).
+pub type Factory<'a> = dyn FnMut(&Instance) -> Result<Box<dyn Behaviour>, String> + 'a;
+
+/// How an event entered the trace.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Kind {
+    /// Issued by the supervisor.
+    Controllable,
+    /// Reported by a behaviour and accepted.
+    Uncontrollable,
+    /// Reported by a behaviour but not enabled: ignored (or fatal in strict mode).
+    Unexpected,
+}
+
+/// One line of `trace.jsonl`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TraceEntry {
+    /// Simulated seconds.
+    pub t: f64,
+    /// The event's name, exactly as in the compiled automaton.
+    pub event: String,
+    /// How it entered.
+    pub kind: Kind,
+    /// The instance it belongs to or was reported by.
+    pub instance: Option<String>,
+    /// Why (a behaviour's note, an error).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
+}
+
+/// One robot at one sample time.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Sample {
+    /// Simulated seconds.
+    pub t: f64,
+    /// Agent name.
+    pub agent: String,
+    /// True pose `(x, y, θ)`.
+    pub pose: (f64, f64, f64),
+    /// Odometry pose.
+    pub odom: (f64, f64, f64),
+    /// The process whose command drove the robot this tick (`""` when standing).
+    pub driver: String,
+    /// Sonar rays in the world frame, `(x0, y0, x1, y1)`, from the true pose.
+    pub sonar: Vec<(f64, f64, f64, f64)>,
+}
+
+/// The outcome of a run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    /// `success`, `failure`, `timeout`, `bound`, or `error` (the run could not start).
+    pub status: String,
+    /// Whether the first robot ended within the tolerance of the goal.
+    pub goal_reached: bool,
+    /// Contacts of all robots.
+    pub collisions: u32,
+    /// Simulated seconds.
+    pub sim_time: f64,
+    /// Distance driven by the first robot, metres.
+    pub path_length: f64,
+    /// Distance between the first robot's odometry and true position at the end, metres.
+    pub final_odometry_error: f64,
+    /// Events in the trace.
+    pub events: usize,
+    /// Unexpected events among them.
+    pub unexpected: usize,
+    /// The supervisor's last state, described.
+    pub final_state: String,
+    /// The last terminal event of an elementary behaviour that failed, if any.
+    pub failure_event: Option<String>,
+    /// The seed.
+    pub seed: u64,
+}
+
+/// Everything a run produced.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunResult {
+    /// The outcome.
+    pub summary: Summary,
+    /// Every event, in order.
+    pub trace: Vec<TraceEntry>,
+    /// Robot samples.
+    pub samples: Vec<Sample>,
+    /// Obstacle points reported by `obst` (odometry frame), per agent.
+    pub detected: Vec<(String, Vec<(f64, f64)>)>,
+    /// Supervisor state after each tick: `(t, state, description, events of the tick)`.
+    pub supervisor: Vec<(f64, u32, String, Vec<String>)>,
+}
+
+/// Per-instance run-time data.
+struct Slot {
+    behaviour: Box<dyn Behaviour>,
+    running: bool,
+    agent: usize,
+    /// `(local state, label) → status of the local target`, from the process model.
+    moves: Moves,
+    failure_labels: Vec<(u32, String)>,
+}
+
+struct AgentRt {
+    name: String,
+    robot: RobotId,
+    memory: ObstacleMemory,
+    detected: Vec<Vec2>,
+}
+
+/// The executor: build it with [`Executor::new`], then [`Executor::run`].
+pub struct Executor {
+    sup: Supervisor,
+    sim: Sim,
+    map: KnownMap,
+    agents: Vec<AgentRt>,
+    slots: Vec<Slot>,
+    env: Env,
+    config: RunConfig,
+    trace: Vec<TraceEntry>,
+    samples: Vec<Sample>,
+    sup_log: Vec<(f64, u32, String, Vec<String>)>,
+    tick_events: Vec<String>,
+    failure_event: Option<String>,
+    drivers: Vec<String>,
+    ended: Option<String>,
+}
+
+/// Why a run could not start.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StartError(pub String);
+
+impl std::fmt::Display for StartError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for StartError {}
+
+/// `(local state, label, status of the local target)` of every move of a process.
+type Moves = Vec<(u32, String, Option<Status>)>;
+
+fn process_moves(p: &ProcessDef) -> (Moves, Vec<(u32, String)>) {
+    let mut moves = Vec::new();
+    let mut failures = Vec::new();
+    for &(s, e, t) in &p.transitions {
+        let Some(e) = e else { continue };
+        let label = p.events[e as usize].name.clone();
+        let status = p.status[t as usize];
+        if status == Some(Status::Failure) && !p.events[e as usize].controllable {
+            failures.push((s, label.clone()));
+        }
+        moves.push((s, label, status));
+    }
+    (moves, failures)
+}
+
+impl Executor {
+    /// Prepares a run of `compiled` (a task of `program`) in `world`.
+    ///
+    /// # Errors
+    /// A [`StartError`] when an instance has no behaviour, its agent no robot, or its
+    /// platform lacks a capability the behaviour needs.
+    pub fn new(
+        program: &Program,
+        compiled: tdlkit_lang::Compiled,
+        world: World,
+        config: RunConfig,
+        factory: &mut Factory<'_>,
+    ) -> Result<Executor, StartError> {
+        if config.agents.is_empty() {
+            return Err(StartError("no robot to run on".into()));
+        }
+        if !(config.dt > 0.0 && config.dt.is_finite()) {
+            return Err(StartError(format!(
+                "the tick length must be positive, got {}",
+                config.dt
+            )));
+        }
+        let map = world.known_map();
+        let mut sim = Sim::new(world, config.seed);
+        let mut agents = Vec::new();
+        for a in &config.agents {
+            let robot = sim.add_robot(&a.name, a.platform.clone(), a.start);
+            agents.push(AgentRt {
+                name: a.name.clone(),
+                robot,
+                memory: ObstacleMemory::new(0.1),
+                detected: Vec::new(),
+            });
+        }
+        let mut slots = Vec::new();
+        for inst in &compiled.instances {
+            let agent = if inst.agent == "self" {
+                0
+            } else {
+                config
+                    .agents
+                    .iter()
+                    .position(|a| a.name == inst.agent)
+                    .ok_or_else(|| {
+                        StartError(format!(
+                            "{} runs on agent `{}`, but the run has no such robot (robots: {})",
+                            inst.name,
+                            inst.agent,
+                            config
+                                .agents
+                                .iter()
+                                .map(|a| a.name.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ))
+                    })?
+            };
+            let behaviour = factory(inst).map_err(StartError)?;
+            let platform = &config.agents[agent].platform;
+            let have = platform.capabilities();
+            let missing: Vec<String> = behaviour
+                .requirements()
+                .iter()
+                .filter(|c| !have.contains(c))
+                .map(|c| format!("{c:?}"))
+                .collect();
+            if !missing.is_empty() {
+                return Err(StartError(format!(
+                    "{} ({}) needs {}, which the {} platform lacks",
+                    inst.name,
+                    inst.process,
+                    missing.join(", "),
+                    platform.name
+                )));
+            }
+            let (moves, failure_labels) = match program.process(&inst.process) {
+                Some(p) => process_moves(p),
+                None => (Vec::new(), Vec::new()),
+            };
+            slots.push(Slot {
+                behaviour,
+                running: false,
+                agent,
+                moves,
+                failure_labels,
+            });
+        }
+        let env = Env::new(config.params.clone());
+        let drivers = vec![String::new(); agents.len()];
+        Ok(Executor {
+            sup: Supervisor::new(compiled),
+            sim,
+            map,
+            agents,
+            slots,
+            env,
+            config,
+            trace: Vec::new(),
+            samples: Vec::new(),
+            sup_log: Vec::new(),
+            tick_events: Vec::new(),
+            failure_event: None,
+            drivers,
+            ended: None,
+        })
+    }
+
+    /// The supervisor.
+    pub fn supervisor(&self) -> &Supervisor {
+        &self.sup
+    }
+
+    /// The simulation.
+    pub fn sim(&self) -> &Sim {
+        &self.sim
+    }
+
+    fn now(&self) -> f64 {
+        self.sim.time()
+    }
+
+    fn record(&mut self, event: EventId, kind: Kind, instance: Option<u32>, note: Option<String>) {
+        let name = self.sup.automaton().alphabet().name(event).to_owned();
+        self.record_named(name, kind, instance, note);
+    }
+
+    fn record_named(
+        &mut self,
+        name: String,
+        kind: Kind,
+        instance: Option<u32>,
+        note: Option<String>,
+    ) {
+        let inst = instance.map(|i| self.sup.compiled().instances[i as usize].name.clone());
+        self.tick_events.push(name.clone());
+        self.trace.push(TraceEntry {
+            t: self.now(),
+            event: name,
+            kind,
+            instance: inst,
+            note,
+        });
+    }
+
+    /// The local state of instance `i` now, if it is live.
+    fn local_state(&self, i: u32) -> Option<u32> {
+        self.sup
+            .active()
+            .iter()
+            .find(|a| a.instance == i)
+            .map(|a| a.state)
+    }
+
+    /// Stops instances that left their running states.
+    fn sync(&mut self) {
+        for i in 0..self.slots.len() {
+            if !self.slots[i].running {
+                continue;
+            }
+            let live = self.local_state(i as u32);
+            if live.is_none() {
+                self.slots[i].behaviour.stop();
+                self.slots[i].running = false;
+            }
+        }
+    }
+
+    fn start_instance(&mut self, i: u32) {
+        let inst = self.sup.compiled().instances[i as usize].clone();
+        let mut params = Params::new();
+        for a in &inst.args {
+            params.push(None, resolve(a, &self.env, self.sim.world()));
+        }
+        if inst.args.is_empty() {
+            if let Some(g) = self.config.goal {
+                params.push(Some("goal"), Value::Point(g));
+            }
+        }
+        let slot = &mut self.slots[i as usize];
+        match slot.behaviour.start(&params) {
+            Ok(()) => slot.running = true,
+            Err(e) => {
+                let note = format!("could not start: {e}");
+                self.fail_instance(i, note);
+            }
+        }
+    }
+
+    /// Ends instance `i` with failure: fires the first uncontrollable move of its process
+    /// into a failure state from its current local state.
+    fn fail_instance(&mut self, i: u32, note: String) {
+        let local = self.local_state(i);
+        let label = local.and_then(|q| {
+            self.slots[i as usize]
+                .failure_labels
+                .iter()
+                .find(|(s, _)| *s == q)
+                .map(|(_, l)| l.clone())
+        });
+        self.slots[i as usize].behaviour.stop();
+        self.slots[i as usize].running = false;
+        match label.and_then(|l| self.sup.lookup(i, &l)) {
+            Some(e) if self.sup.enabled(e).is_some() => {
+                let _ = self.sup.fire(e);
+                self.failure_event = Some(self.sup.automaton().alphabet().name(e).to_owned());
+                self.record(e, Kind::Uncontrollable, Some(i), Some(note));
+                self.sync();
+            }
+            _ => {
+                let name = format!("{}.error", self.sup.compiled().instances[i as usize].name);
+                self.record_named(name, Kind::Unexpected, Some(i), Some(note));
+                if self.config.strict {
+                    self.ended = Some("failure".into());
+                }
+            }
+        }
+    }
+
+    /// Step 1: ε moves and controllable events until none is left.
+    fn settle(&mut self) {
+        for _ in 0..self.config.max_moves_per_tick {
+            let Some((e, target)) = self.sup.next_own_move() else {
+                return;
+            };
+            self.sup.take(target);
+            if !e.is_epsilon() {
+                let owner = self.sup.owner(e);
+                self.record(e, Kind::Controllable, owner, None);
+                let label = self.sup.automaton().alphabet().info(e).label.clone();
+                if let (Some(i), Some("start")) = (owner, label.as_deref()) {
+                    self.sync();
+                    self.start_instance(i);
+                    continue;
+                }
+            }
+            self.sync();
+        }
+    }
+
+    fn frame(&mut self, agent: usize) -> SensorFrame {
+        self.sim.sense(self.agents[agent].robot)
+    }
+
+    /// Steps 2–5 of one tick.
+    fn step_world(&mut self) {
+        let dt = self.config.dt;
+        let n_agents = self.agents.len();
+        let frames: Vec<Option<SensorFrame>> = (0..n_agents)
+            .map(|a| {
+                self.slots
+                    .iter()
+                    .any(|s| s.running && s.agent == a)
+                    .then(|| self.frame(a))
+            })
+            .collect();
+        let all_agents: Vec<AgentState> = self.sim.agents();
+        let mut outputs = Vec::new();
+        for i in 0..self.slots.len() {
+            if !self.slots[i].running {
+                continue;
+            }
+            let a = self.slots[i].agent;
+            let Some(frame) = frames[a].as_ref() else {
+                continue;
+            };
+            let others: Vec<AgentState> = all_agents
+                .iter()
+                .filter(|s| s.name != self.agents[a].name)
+                .cloned()
+                .collect();
+            let obs = Observation {
+                frame,
+                platform: self.sim.robot(self.agents[a].robot).platform(),
+                map: &self.map,
+                obstacles: &self.agents[a].memory,
+                agents: &others,
+            };
+            let step = self.slots[i].behaviour.step(&obs, dt);
+            outputs.push((i as u32, step));
+        }
+        let mut commands: Vec<Vec<(Command, String)>> = vec![Vec::new(); n_agents];
+        for (i, step) in outputs {
+            if !self.slots[i as usize].running {
+                continue; // interrupted earlier this tick: its output is void
+            }
+            let a = self.slots[i as usize].agent;
+            let now = self.now();
+            if !step.obstacles.is_empty() {
+                self.agents[a].memory.insert(&step.obstacles, now);
+                self.agents[a].detected.extend_from_slice(&step.obstacles);
+            }
+            if let Some(p) = step.odometry_reset {
+                self.sim.reset_odometry(self.agents[a].robot, p);
+            }
+            if let Some(c) = step.command {
+                let process = self.sup.compiled().instances[i as usize].process.clone();
+                commands[a].push((c, process));
+            }
+            for label in &step.events {
+                if !self.slots[i as usize].running {
+                    break;
+                }
+                let local = self.local_state(i);
+                let target_status = local.and_then(|q| {
+                    self.slots[i as usize]
+                        .moves
+                        .iter()
+                        .find(|(s, l, _)| *s == q && l == label)
+                        .map(|(_, _, st)| *st)
+                });
+                match self.sup.report(i, label) {
+                    Ok(e) => {
+                        self.record(e, Kind::Uncontrollable, Some(i), step.note.clone());
+                        match target_status.flatten() {
+                            Some(Status::Success) => {
+                                let binds = self.sup.compiled().instances[i as usize].binds.clone();
+                                for (k, name) in binds.iter().enumerate() {
+                                    let v = step.values.get(k).cloned().unwrap_or(Value::None);
+                                    self.env.bind(name, v);
+                                }
+                            }
+                            Some(Status::Failure) => {
+                                self.failure_event =
+                                    Some(self.sup.automaton().alphabet().name(e).to_owned());
+                            }
+                            _ => {}
+                        }
+                        self.sync();
+                    }
+                    Err(refusal) => {
+                        let name = match refusal {
+                            Refusal::NotEnabled(e) => {
+                                self.sup.automaton().alphabet().name(e).to_owned()
+                            }
+                            Refusal::Unknown => {
+                                format!(
+                                    "{}.{label}",
+                                    self.sup.compiled().instances[i as usize].name
+                                )
+                            }
+                        };
+                        self.record_named(name, Kind::Unexpected, Some(i), step.note.clone());
+                        if self.config.strict {
+                            self.ended = Some("failure".into());
+                            return;
+                        }
+                    }
+                }
+            }
+        }
+        for (a, cmds) in commands.into_iter().enumerate() {
+            let winner = arbitrate(cmds.iter().map(|(c, _)| *c));
+            self.drivers[a] = cmds
+                .iter()
+                .find(|(c, _)| c.priority == winner.priority)
+                .filter(|(c, _)| c.v != 0.0 || c.w != 0.0)
+                .map(|(_, p)| p.clone())
+                .unwrap_or_default();
+            self.sim.set_command(self.agents[a].robot, winner);
+        }
+        self.sim.step(dt);
+    }
+
+    fn sample(&mut self, tick: u64) {
+        let every = self.config.sample_every as u64;
+        if every == 0 || !tick.is_multiple_of(every) {
+            return;
+        }
+        for (a, agent) in self.agents.iter().enumerate() {
+            let r = self.sim.robot(agent.robot);
+            let (p, o) = (r.true_pose(), r.odometry());
+            self.samples.push(Sample {
+                t: self.sim.time(),
+                agent: agent.name.clone(),
+                pose: (p.x, p.y, p.theta),
+                odom: (o.x, o.y, o.theta),
+                driver: self.drivers[a].clone(),
+                sonar: Vec::new(),
+            });
+        }
+    }
+
+    fn sonar_rays(&mut self) {
+        let Some(last) = self.samples.len().checked_sub(self.agents.len()) else {
+            return;
+        };
+        for a in 0..self.agents.len() {
+            let id = self.agents[a].robot;
+            let mut readings = Vec::new();
+            self.sim.sonar_into(id, &mut readings);
+            let robot = self.sim.robot(id);
+            let pose = robot.true_pose();
+            let Some(cfg) = robot.platform().sonar.as_ref() else {
+                continue;
+            };
+            let rays = cfg
+                .transducers
+                .iter()
+                .zip(&readings)
+                .map(|(t, r)| {
+                    let origin = pose.to_world(t.pose.position());
+                    let dir = t.pose.theta + pose.theta;
+                    let end = origin + Vec2::new(dir.cos(), dir.sin()) * r.range;
+                    (origin.x, origin.y, end.x, end.y)
+                })
+                .collect();
+            self.samples[last + a].sonar = rays;
+        }
+    }
+
+    /// Runs to a final state or the time limit.
+    pub fn run(mut self) -> RunResult {
+        let mut tick: u64 = 0;
+        self.sample(0);
+        loop {
+            self.tick_events.clear();
+            self.settle();
+            if self.ended.is_none() {
+                if let Some(st) = self.sup.status() {
+                    self.ended = Some(st.as_str().to_owned());
+                }
+            }
+            if self.ended.is_some() {
+                self.log_tick();
+                break;
+            }
+            if self.now() + 1e-9 >= self.config.max_time {
+                self.ended = Some("timeout".into());
+                self.log_tick();
+                break;
+            }
+            self.step_world();
+            tick += 1;
+            self.sample(tick);
+            if self.config.sample_every > 0
+                && tick.is_multiple_of(5 * self.config.sample_every as u64)
+            {
+                self.sonar_rays();
+            }
+            self.log_tick();
+        }
+        self.finish()
+    }
+
+    fn log_tick(&mut self) {
+        let events = std::mem::take(&mut self.tick_events);
+        let state = self.sup.state();
+        self.sup_log
+            .push((self.now(), state.0, self.sup.describe(), events));
+    }
+
+    fn finish(mut self) -> RunResult {
+        for s in &mut self.slots {
+            if s.running {
+                s.behaviour.stop();
+                s.running = false;
+            }
+        }
+        let first = self.sim.robot(self.agents[0].robot);
+        let pose = first.true_pose();
+        let goal_reached = self
+            .config
+            .goal
+            .is_some_and(|g| pose.position().dist(g) <= self.config.goal_tolerance);
+        let collisions = self.sim.robots().iter().map(|r| r.collisions()).sum();
+        let summary = Summary {
+            status: self.ended.clone().unwrap_or_else(|| "timeout".into()),
+            goal_reached,
+            collisions,
+            sim_time: self.sim.time(),
+            path_length: first.path_length(),
+            final_odometry_error: first.odometry_error(),
+            events: self.trace.len(),
+            unexpected: self
+                .trace
+                .iter()
+                .filter(|e| e.kind == Kind::Unexpected)
+                .count(),
+            final_state: self.sup.describe(),
+            failure_event: self.failure_event.clone(),
+            seed: self.config.seed,
+        };
+        let detected = self
+            .agents
+            .iter()
+            .map(|a| {
+                (
+                    a.name.clone(),
+                    a.detected.iter().map(|p| (p.x, p.y)).collect(),
+                )
+            })
+            .collect();
+        RunResult {
+            summary,
+            trace: self.trace,
+            samples: self.samples,
+            detected,
+            supervisor: self.sup_log,
+        }
+    }
+}
+
+/// Compiles nothing, builds nothing: runs `compiled` with the built-in behaviours.
+///
+/// # Errors
+/// As [`Executor::new`].
+pub fn run_builtin(
+    program: &Program,
+    compiled: tdlkit_lang::Compiled,
+    world: World,
+    config: RunConfig,
+) -> Result<RunResult, StartError> {
+    let mut factory = |inst: &Instance| -> Result<Box<dyn Behaviour>, String> {
+        tdlkit_sim::builtin(&inst.process).map_err(|e| format!("{}: {e}", inst.name))
+    };
+    Ok(Executor::new(program, compiled, world, config, &mut factory)?.run())
+}
