@@ -288,6 +288,13 @@ pub trait Behaviour: Send + fmt::Debug {
 
     /// Stops the behaviour (terminated or interrupted). Idempotent.
     fn stop(&mut self);
+
+    /// Why the behaviour cannot go on, asked after each `start` and `step`: a user's
+    /// behaviour that raised or overran its step-time budget says so here, and the
+    /// executor ends its instance with failure. Built-ins never fault.
+    fn fault(&mut self) -> Option<String> {
+        None
+    }
 }
 
 /// The error of making or starting a behaviour.
