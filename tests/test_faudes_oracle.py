@@ -10,11 +10,11 @@ Conventions where the two libraries cannot agree literally:
 
 - faudes has no ε: ε transitions become a fresh event that is projected away before languages
   are compared (each product operand gets its own fresh name, so they do not synchronise).
-- An empty result (the initial state itself removed: coaccessible/trim of a blocking
-  generator, an empty supervisor) is a generator *without* initial state in faudes, while a
-  tdlkit automaton has exactly one initial state; tdlkit may keep it as a lone unmarked state
-  without transitions. The tests then require the same marked language (empty) and at most
-  that one extra state.
+- An empty result (the initial state itself removed: trim of a blocking generator, an empty
+  supervisor) is a generator without any state in both libraries (its generated language is
+  ∅, not {ε}); the tests require exactly that. The coaccessible part of a generator whose
+  initial state is blocking is tdlkit's empty generator, while faudes keeps the other
+  coaccessible states (without initial state): same languages, and the tests check both.
 """
 
 from __future__ import annotations
@@ -82,27 +82,6 @@ def assert_same_languages(ours: Any, theirs: Any, *, generated: bool = True) -> 
 def assert_sizes(ours: Automaton, theirs: Any) -> None:
     """tdlkit's automaton has exactly the states and transitions of faudes' generator."""
     assert (ours.num_states, ours.num_transitions) == fb.sizes(theirs)
-
-
-def assert_sizes_up_to_lone_initial(ours: Automaton, theirs: Any) -> None:
-    """As :func:`assert_sizes`, but where faudes removed the initial state (the marked
-    language is empty), tdlkit may keep it as an unmarked state without transitions, beside
-    faudes' states or alone (the empty automaton)."""
-    f_states, f_trans = fb.sizes(theirs)
-    if fb.initial_coaccessible(theirs):
-        assert (ours.num_states, ours.num_transitions) == (f_states, f_trans)
-        return
-    d = ours.to_dict()
-    assert not d["marked"] or ours.num_states == f_states, "marked states without a language"
-    if ours.num_states <= 1 and ours.num_transitions == 0:
-        return  # the empty automaton
-    if ours.num_states == f_states:
-        assert ours.num_transitions == f_trans
-        return
-    assert ours.num_states == f_states + 1, "only the initial state may be kept"
-    assert ours.num_transitions == f_trans
-    assert not any(d["initial"] in (s, t) for s, _, t in d["transitions"])
-    assert d["initial"] not in d["marked"]
 
 
 def is_deterministic(d: Dict) -> bool:
@@ -180,17 +159,22 @@ def test_binary_product_deterministic(ops: list[Dict]) -> None:
 @ORACLE
 @given(d=gs.generators(epsilon=True))
 def test_reachability_parts(op: str, d: Dict) -> None:
-    """accessible / coaccessible / trim keep exactly the states faudes keeps, and the marked
-    language (accessible: the generated one too)."""
+    """accessible / coaccessible / trim keep exactly the states and transitions faudes keeps
+    (the empty generator when the initial state goes), and the marked language (accessible:
+    the generated one too)."""
     ours = getattr(A, op)(tk(d))
     theirs = getattr(fb, op)(fa(d))
     note(f"tdlkit: {ours.to_dict()}")
-    if op == "accessible":
-        assert_sizes(ours, theirs)
-        assert_same_languages(fa(ours), fa(d))
+    if op == "coaccessible" and not fb.initial_coaccessible(fa(d)):
+        # faudes keeps the coaccessible states that the initial state does not reach (and no
+        # initial state); tdlkit documents the empty generator here: same languages (∅)
+        assert (ours.num_states, ours.num_transitions) == (0, 0), "empty generator expected"
     else:
-        assert_sizes_up_to_lone_initial(ours, theirs)
-        assert_same_languages(fa(ours), fa(d), generated=False)
+        assert_sizes(ours, theirs)
+    assert_same_languages(fa(ours), theirs)
+    assert fb.marked_equal(fa(ours), fa(d)), "the marked language changed"
+    if op == "accessible":
+        assert fb.generated_equal(fa(ours), fa(d)), "the generated language changed"
     if op == "trim" and fb.initial_coaccessible(theirs):
         assert fb.is_nonblocking(fa(ours))
     assert names(ours) == names(d)
@@ -260,16 +244,12 @@ def check_supcon(plant: Dict, spec: Dict, ours: Automaton) -> None:
     theirs = fb.supcon(fa(plant), fa(spec))
     note(f"faudes: {fb.from_faudes(theirs)}")
     note(f"tdlkit: {ours.to_dict()}")
-    assert fb.marked_equal(fa(ours), theirs), "marked languages differ"
+    assert_same_languages(fa(ours), theirs)
+    assert fb.is_nonblocking(fa(ours))
     if fb.sizes(theirs)[0] == 0:
-        # empty supervisor: nothing but (at most) the lone initial state
-        assert ours.num_transitions == 0
-        assert ours.num_states <= 1
-    else:
-        assert fb.generated_equal(fa(ours), theirs), "generated languages differ"
-        assert fb.is_nonblocking(fa(ours))
-        if names(ours) == names(plant):
-            assert fb.is_controllable(fa(plant), fa(ours))
+        assert (ours.num_states, ours.num_transitions) == (0, 0), "empty supervisor expected"
+    elif names(ours) == names(plant):
+        assert fb.is_controllable(fa(plant), fa(ours))
 
 
 @ORACLE
