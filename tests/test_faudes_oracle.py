@@ -278,6 +278,51 @@ def test_supcon_sub_alphabet(ps: tuple[Dict, Dict]) -> None:
     check_supcon(plant, spec, raw)
 
 
+@st.composite
+def nondeterministic_plant_spec(draw: st.DrawFn) -> tuple[Dict, Dict]:
+    """A plant/spec pair made nondeterministic: extra transitions that duplicate an event out
+    of a state, and ε moves."""
+    plant, spec = draw(gs.plant_spec())
+    out = []
+    for d in (plant, spec):
+        n, k = d["states"], len(d["events"])
+        extra = draw(
+            st.lists(
+                st.tuples(
+                    st.integers(0, n - 1),
+                    st.sampled_from([None, *range(k)]),
+                    st.integers(0, n - 1),
+                ),
+                max_size=4,
+            )
+        )
+        trans = d["transitions"] + [list(t) for t in extra if list(t) not in d["transitions"]]
+        out.append({**d, "transitions": trans})
+    return out[0], out[1]
+
+
+def det_system(d: Dict) -> Any:
+    """A deterministic faudes System with both languages of ``d`` and its controllability."""
+    g = fb.faudes.System(fb.deterministic(fa(d)))
+    for name in controllable(d):
+        g.SetControllable(name)
+    return g
+
+
+@ORACLE
+@given(nondeterministic_plant_spec())
+def test_supcon_nondeterministic(ps: tuple[Dict, Dict]) -> None:
+    """tdlkit determinises nondeterministic (ε) inputs of supcon: the result equals
+    faudes.SupCon of deterministic equivalents (supcon depends on the languages only)."""
+    plant, spec = ps
+    ours = A.supcon(tk(plant), tk(spec))
+    theirs = fb.supcon(det_system(plant), det_system(spec))
+    note(f"faudes: {fb.from_faudes(theirs)}")
+    note(f"tdlkit: {ours.to_dict()}")
+    assert_same_languages(fa(ours), theirs)
+    assert is_deterministic(ours.to_dict())
+
+
 @ORACLE
 @given(gs.plant_spec(same_alphabet=True), st.data())
 def test_supcon_foreign_event(ps: tuple[Dict, Dict], data: st.DataObject) -> None:
