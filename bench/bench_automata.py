@@ -193,6 +193,13 @@ def child_tl_product(n: int) -> None:
     )
 
 
+def _loadavg() -> str:
+    try:
+        return " ".join(Path("/proc/loadavg").read_text().split()[:3])
+    except OSError:
+        return "unknown"
+
+
 def machine_info() -> dict[str, str]:
     """nproc, CPU model, memory, OS, Python, libFAUDES, tdlkit and rustc versions."""
     info = {"nproc": str(os.cpu_count())}
@@ -213,6 +220,7 @@ def machine_info() -> dict[str, str]:
         pass
     info["cpu"] = cpu
     info["memory"] = mem
+    info["load average (1, 5, 15 min), end of run"] = _loadavg()
     info["os"] = f"{platform.system()} {platform.release()}"
     info["python"] = platform.python_version()
     info["libfaudes"] = " ".join(str(faudes.Version()).split()[:2])
@@ -280,7 +288,8 @@ products small; tdlkit's n-ary product does not depend on the order); "supcon" i
 supremal controllable nonblocking supervisor of the composed plant against the composed spec
 (the spec self-looped to the plant's alphabet for libFAUDES, which requires equal
 alphabets). Rows marked "tdlkit only" run in a child process, whose peak resident memory is
-shown. The machine is shared, so times vary by some percent between runs.
+shown. The machine is shared (see the load average below: other work ran beside the
+benchmark), so times vary between runs; both libraries ran under the same conditions.
 
 Machine:
 
@@ -317,6 +326,8 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(row)
         print(table([row]).splitlines()[-1], flush=True)
 
+    load_start = _loadavg()
+    print(f"load average at the start: {load_start}", flush=True)
     print(table([]), flush=True)
     for n in tl_sizes:
         emit(bench_product(M.transfer_line(n, 1), args.repeat))
@@ -335,7 +346,8 @@ def main(argv: list[str] | None = None) -> int:
         command = "python bench/bench_automata.py " + " ".join(
             shlex.quote(a) for a in (argv if argv is not None else sys.argv[1:])
         )
-        text = document(rows, command.strip(), machine_info(), args.quick)
+        info = {"load average (1, 5, 15 min), start of run": load_start, **machine_info()}
+        text = document(rows, command.strip(), info, args.quick)
         Path(args.write).write_text(text, encoding="utf-8")
         print(f"wrote {args.write}")
     return 0
