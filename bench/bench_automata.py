@@ -101,9 +101,29 @@ def fa_vector(components: list[M.Component]) -> Any:
     return vec
 
 
+def _unnamed(g: Any) -> Any:
+    g.StateNamesEnabled(False)
+    return g
+
+
+def fa_parallel(vec: Any) -> Any:
+    """libFAUDES' n-ary ``Parallel`` into a result without state names: its fast mode (naming
+    every product state ``"x|y"``, the default, costs 1.5-2× here; tdlkit names none)."""
+    res = _unnamed(faudes.Generator())
+    faudes.Parallel(vec, res)
+    return res
+
+
+def fa_supcon(plant: Any, spec: Any) -> Any:
+    """libFAUDES ``SupCon`` into a result without state names (as :func:`fa_parallel`)."""
+    res = _unnamed(faudes.Generator())
+    faudes.SupCon(plant, spec, res)
+    return res
+
+
 def fa_system_product(components: list[M.Component]) -> Any:
     """The composed faudes ``System`` (controllable events kept), for supcon."""
-    res = faudes.System()
+    res = _unnamed(faudes.System())
     faudes.Parallel(fa_vector(components), res)
     return res
 
@@ -121,10 +141,10 @@ def bench_product(model: M.Model, repeat: int, keep: dict[str, Any] | None = Non
     t_tk, ours = timed(lambda: A.product(*comps), repeat)
     sizes = (ours.num_states, ours.num_transitions)
     vec = fa_vector(model.all)
-    t_fa, theirs = timed(lambda: faudes.Parallel(vec), 1)
+    t_fa, theirs = timed(lambda: fa_parallel(vec), 1)
     check_agree(f"{model.name} product", sizes, fb.sizes(theirs))
     if keep is not None:
-        system = faudes.System(theirs)
+        system = _unnamed(faudes.System(theirs))
         for c in model.all:
             for name, contr in c.events.items():
                 if contr:
@@ -154,7 +174,7 @@ def bench_supcon(model: M.Model, repeat: int, plant: dict[str, Any] | None = Non
     spec_fa = model.spec[0].to_faudes() if len(model.spec) == 1 else fa_system_product(model.spec)
     spec_fa = faudes.Generator(spec_fa)
     faudes.InvProject(spec_fa, plant_fa.Alphabet())  # faudes needs equal alphabets
-    t_fa, theirs = timed(lambda: faudes.SupCon(plant_fa, spec_fa), 1)
+    t_fa, theirs = timed(lambda: fa_supcon(plant_fa, spec_fa), 1)
     check_agree(f"{model.name} supcon", sizes, fb.sizes(theirs))
     return Row(model.name, "supcon", *sizes, t_fa, t_tk)
 
@@ -287,9 +307,12 @@ order, each fork next to its philosophers, which keeps libFAUDES' pairwise inter
 products small; tdlkit's n-ary product does not depend on the order); "supcon" is the
 supremal controllable nonblocking supervisor of the composed plant against the composed spec
 (the spec self-looped to the plant's alphabet for libFAUDES, which requires equal
-alphabets). Rows marked "tdlkit only" run in a child process, whose peak resident memory is
-shown. The machine is shared (see the load average below: other work ran beside the
-benchmark), so times vary between runs; both libraries ran under the same conditions.
+alphabets). libFAUDES writes its results with state names disabled
+(`StateNamesEnabled(False)`), its faster mode: by default it names every product state
+`"x|y"`, which costs it 1.5-2× on these models. Rows marked "tdlkit only" run in a child
+process, whose peak resident memory is shown. The machine is shared (see the load average
+below: other work ran beside the benchmark), so times vary between runs; both libraries ran
+under the same conditions.
 
 Machine:
 

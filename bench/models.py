@@ -155,8 +155,12 @@ def dining_philosophers(n: int) -> Model:
 
 
 def faudes_product(components: list[Component]) -> Any:
-    """libFAUDES' n-ary ``Parallel`` of the components (a ``GeneratorVector``)."""
+    """libFAUDES' n-ary ``Parallel`` of the components (a ``GeneratorVector``), without
+    state names."""
     vec = fb.faudes.GeneratorVector()
     for c in components:
         vec.PushBack(c.to_faudes())
-    return fb.faudes.Parallel(vec)
+    res = fb.faudes.Generator()
+    res.StateNamesEnabled(False)
+    fb.faudes.Parallel(vec, res)
+    return res
