@@ -351,8 +351,8 @@ fn labmate() -> Platform {
             max_turn_accel: 2.0,
         },
         odometry: OdometryConfig {
-            left_scale_error: 0.004,
-            right_scale_error: -0.004,
+            left_scale_error: 0.002,
+            right_scale_error: -0.001,
             wheel_base_error: 0.01,
             slip: 0.003,
         },
@@ -393,8 +393,8 @@ fn robuter() -> Platform {
             max_turn_accel: 1.5,
         },
         odometry: OdometryConfig {
-            left_scale_error: 0.005,
-            right_scale_error: -0.003,
+            left_scale_error: 0.002,
+            right_scale_error: -0.002,
             wheel_base_error: 0.015,
             slip: 0.004,
         },

@@ -130,16 +130,23 @@ pub(crate) fn sonar_scan(
     scene: &Scene<'_>,
     pose: &Pose,
     cfg: &SonarConfig,
+    trig: &[(f64, f64)],
     rng: &mut Pcg32,
     out: &mut Vec<SonarReading>,
 ) {
     out.clear();
     let (sin_hw, cos_hw) = cfg.half_width.sin_cos();
     let cos_crit = cfg.critical_angle.cos();
-    for t in &cfg.transducers {
-        let sp = pose.compose(&t.pose);
-        let o = sp.position();
-        let (s, c) = (-sp.theta).sin_cos();
+    let (ps, pc) = pose.theta.sin_cos();
+    for (k, t) in cfg.transducers.iter().enumerate() {
+        let o = pose.to_world(t.pose.position());
+        // sin/cos of −(pose.θ + transducer θ) by the angle-sum rule, the transducer's own
+        // from the cache.
+        let (ts, tc) = trig
+            .get(k)
+            .copied()
+            .unwrap_or_else(|| t.pose.theta.sin_cos());
+        let (s, c) = (-(ps * tc + pc * ts), pc * tc - ps * ts);
         let local = |p: Vec2| {
             let q = p - o;
             Vec2::new(c * q.x - s * q.y, s * q.x + c * q.y)
@@ -195,16 +202,23 @@ pub(crate) fn sonar_scan(
         for circ in scene.circles() {
             let cc = local(circ.c.c);
             let r = circ.c.r;
+            // Signed distances to the wedge's two edge lines (unit normals): a disc wholly
+            // outside either is not in the cone.
+            let u = cc.x * sin_hw - cc.y * cos_hw;
+            let l = cc.x * sin_hw + cc.y * cos_hw;
+            if u < -r || l < -r {
+                continue;
+            }
             let dc = cc.norm();
             if dc - r >= best || dc - r > limit {
                 continue;
             }
-            let beta = cc.y.atan2(cc.x);
-            if beta.abs() <= cfg.half_width {
+            if u >= 0.0 && l >= 0.0 {
+                // The centre's bearing is inside the cone: the nearest point faces the sensor.
                 best = (dc - r).max(0.0);
                 continue;
             }
-            let edge = Vec2::new(cos_hw, if beta > 0.0 { sin_hw } else { -sin_hw });
+            let edge = Vec2::new(cos_hw, if u < 0.0 { sin_hw } else { -sin_hw });
             let m = -cc;
             let b = m.dot(edge);
             let disc = b * b - (m.norm2() - r * r);

@@ -110,6 +110,8 @@ pub struct Robot {
     rng_stereo: Pcg32,
     rng_door: Pcg32,
     rng_landmark: Pcg32,
+    /// `(sin, cos)` of each transducer's angle on the robot.
+    sonar_trig: Vec<(f64, f64)>,
 }
 
 impl Robot {
@@ -287,6 +289,12 @@ impl Sim {
         assert!(i < u64::from(RobotId::LIMIT), "too many robots");
         let seed = self.config.seed;
         let r = |base: u64| Pcg32::new(seed, base + stream::ROBOT_STRIDE * i);
+        let trig = platform.sonar.as_ref().map_or(Vec::new(), |s| {
+            s.transducers
+                .iter()
+                .map(|t| t.pose.theta.sin_cos())
+                .collect()
+        });
         self.robots.push(Robot {
             name: name.to_string(),
             platform,
@@ -304,6 +312,7 @@ impl Sim {
             rng_stereo: r(stream::STEREO),
             rng_door: r(stream::DOOR),
             rng_landmark: r(stream::LANDMARK),
+            sonar_trig: trig,
         });
         self.rebuild_dynamic();
         let id = RobotId(i as u32);
@@ -506,9 +515,11 @@ impl Sim {
         let h = dt / n as f64;
         let radius = drive.radius;
         let mut was_contact = self.robots[i].contact;
+        // Clearance at the current pose, carried from one substep to the next.
+        let mut c0 = self.clearance_for(i, self.robots[i].pose.position());
+        let mut blocked_any = false;
         for _ in 0..n {
             let start = self.robots[i].pose;
-            let c0 = self.clearance_for(i, start.position());
             let full = integrate(&start, v, w, h);
             let c1 = self.clearance_for(i, full.position());
             let mut frac = 1.0;
@@ -553,7 +564,9 @@ impl Sim {
             r.odom.y += ods * mid.sin();
             r.odom.theta = wrap_angle(r.odom.theta + odth);
             r.pose = end;
+            c0 = c1;
             if blocked {
+                blocked_any = true;
                 r.v = 0.0;
                 r.w = 0.0;
                 r.contact = true;
@@ -564,8 +577,8 @@ impl Sim {
                 break;
             }
         }
-        if self.robots[i].v != 0.0 || self.robots[i].w != 0.0 {
-            let c = self.clearance_for(i, self.robots[i].pose.position());
+        if !blocked_any {
+            let c = c0;
             let r = &mut self.robots[i];
             let touching = c <= radius + CONTACT_EPS;
             if touching && !was_contact {
@@ -590,7 +603,14 @@ impl Sim {
         let mut rng = self.robots[i].rng_sonar.clone();
         let r = &self.robots[i];
         match &r.platform.sonar {
-            Some(cfg) => sensors::sonar_scan(&self.scene_for(i), &r.pose, cfg, &mut rng, out),
+            Some(cfg) => sensors::sonar_scan(
+                &self.scene_for(i),
+                &r.pose,
+                cfg,
+                &r.sonar_trig,
+                &mut rng,
+                out,
+            ),
             None => out.clear(),
         }
         if r.faults.sensors {

@@ -30,8 +30,8 @@ pub(crate) struct Field {
 impl Default for Field {
     fn default() -> Self {
         Field {
-            influence: 1.0,
-            eta: 0.04,
+            influence: 0.7,
+            eta: 0.02,
             use_map: true,
             speed: None,
             extra: Vec::new(),
@@ -48,8 +48,8 @@ impl Field {
         p: &Params,
         obstacles_pos: Option<usize>,
     ) -> Result<(), BehaviourError> {
-        self.influence = p.number(name, "influence", 1.0)?;
-        self.eta = p.number(name, "eta", 0.04)?;
+        self.influence = p.number(name, "influence", 0.7)?;
+        self.eta = p.number(name, "eta", 0.02)?;
         self.memory_time = p.number(name, "memory_time", 30.0)?;
         self.speed = p
             .named("speed")
@@ -129,13 +129,15 @@ impl Field {
         if rn > 1e-6 {
             let u = rep * (1.0 / rn);
             let s = u.perp().dot(attract);
-            // Hysteresis: keep the side while the goal is nearly straight behind the obstacle.
-            if self.side == 0.0 || s.abs() > 0.2 {
+            // The side is chosen when an obstacle first repels and kept until the repulsion
+            // is gone: flipping sides in front of an obstacle is what traps potential fields.
+            if self.side == 0.0 {
                 self.side = if s >= 0.0 { 1.0 } else { -1.0 };
             }
             let opposing = (-u.dot(attract)).max(0.0);
             f += u.perp() * (self.side * rn * (0.3 + 0.7 * opposing));
-        } else {
+        }
+        if rn < 0.02 {
             self.side = 0.0;
         }
         let want = f.angle();
@@ -218,8 +220,8 @@ enum GoalSpec {
 /// `GoTo(goal, obstacles)`: drives to `goal` (odometry frame) by the potential field.
 ///
 /// * `at_goal` when within `tolerance` (default 0.2 m); returns the odometry pose.
-/// * `goal_in_obstacle` when a reported or known obstacle lies within 0.8 radius of the
-///   goal, or when stuck (no 0.1 m of progress for `stuck_time`, default 30 s; the note
+/// * `goal_in_obstacle` when two reported obstacle cells lie within half the footprint
+///   radius of the goal, or a known obstacle covers it, or when stuck (no 0.1 m of progress for `stuck_time`, default 30 s; the note
 ///   says which).
 /// * `platform_failure` when the drive reports a fault.
 ///
@@ -284,7 +286,8 @@ impl Behaviour for GoTo {
             return Step::terminal("at_goal").with_values(vec![Value::Pose(pose)]);
         }
         let r = obs.platform.drive.radius;
-        if obs.obstacles.any_within(target, 0.8 * r) || obs.map.occupied(target, 0.5 * r) {
+        // Two cells: one stray cell is noise, not an object on the goal.
+        if obs.obstacles.near(target, 0.5 * r).len() >= 2 || obs.map.occupied(target, 0.5 * r) {
             self.done = true;
             return Step::terminal("goal_in_obstacle").with_note("an obstacle covers the goal");
         }

@@ -180,7 +180,19 @@ impl Behaviour for Detect {
         };
         let mut local: Vec<Vec2> = Vec::new();
         if source != Source::Sonar {
-            local.extend(obs.frame.stereo.iter().map(|c| c.local));
+            // An isolated cell is floor texture: keep cells with a detected neighbour.
+            let cell = obs.platform.stereo.as_ref().map_or(0.2, |s| s.cell);
+            let cells = &obs.frame.stereo;
+            local.extend(
+                cells
+                    .iter()
+                    .filter(|c| {
+                        cells
+                            .iter()
+                            .any(|d| d.local != c.local && d.local.dist(c.local) < 1.5 * cell)
+                    })
+                    .map(|c| c.local),
+            );
         }
         let n_stereo = local.len();
         if source != Source::Stereo {
