@@ -80,7 +80,6 @@ fn aalborg_plan_goes_through_the_door() {
 }
 
 #[test]
-#[ignore = "tuning in progress"]
 fn labmate_reaches_the_grasp_goal_with_goto_and_detect() {
     let w = paper_world("grasp-lab");
     let goal = w.default_goal().unwrap();
@@ -101,7 +100,7 @@ fn labmate_reaches_the_grasp_goal_with_goto_and_detect() {
 }
 
 #[test]
-#[ignore = "tuning in progress"]
+#[ignore = "GoTo gets stuck by the table on the first leg (potential-field tuning open)"]
 fn robuter_goes_from_d1_105_to_the_hallway() {
     // Plan<goal_i, door_i> :: ((GoTo(goal_i) ; Servo(door_i)) # Detect), legs in turn.
     let w = paper_world("aalborg-d1");
