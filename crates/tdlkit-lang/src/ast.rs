@@ -36,6 +36,8 @@ pub enum Item {
     Process(Process),
     /// `Name := expr;` or `task Name(p, …) = expr;`
     Task(Task),
+    /// `property Name = never …;` (checked by `tdl verify`, used by `tdl synth`)
+    Property(Property),
 }
 
 impl Item {
@@ -45,6 +47,7 @@ impl Item {
             Item::Import(i) => i.span,
             Item::Process(p) => p.span,
             Item::Task(t) => t.span,
+            Item::Property(p) => p.span,
         }
     }
 }
@@ -338,6 +341,131 @@ impl Expr {
             ExprKind::Chain { operands, .. } => operands.iter().any(Expr::has_error),
             ExprKind::Binder { left, right, .. } => left.has_error() || right.has_error(),
             ExprKind::Error => true,
+        }
+    }
+}
+
+/// A property declaration: `property Name = BODY;` (docs/verify.md).
+#[derive(Clone, Debug)]
+pub struct Property {
+    /// The property's name.
+    pub name: Ident,
+    /// What it states.
+    pub body: PropBody,
+    /// The whole declaration.
+    pub span: Span,
+}
+
+/// The forms of a property.
+#[derive(Clone, Debug)]
+pub enum PropBody {
+    /// `never F`, `never E after F`, `never E before F`.
+    Never {
+        /// The forbidden states or events.
+        what: Formula,
+        /// `after F` / `before F`: the events that open (after) or close (before) the
+        /// forbidden period.
+        order: Option<(Order, Formula)>,
+    },
+    /// `always F` (an invariant) or `always E -> G` (response).
+    Always {
+        /// The invariant, or the trigger events of a response.
+        what: Formula,
+        /// The response goal.
+        then: Option<Formula>,
+    },
+    /// `eventually G` or `eventually G unless E`.
+    Eventually {
+        /// The goal: `success`, `terminate`, or events.
+        goal: Formula,
+        /// Events that excuse the goal (`failure` = any elementary failure).
+        unless: Option<Formula>,
+    },
+}
+
+/// `after` or `before` in `never E after F`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Order {
+    /// `never E after F`: once `F` happened, `E` may not happen.
+    After,
+    /// `never E before F`: until `F` happened, `E` may not happen.
+    Before,
+}
+
+impl Order {
+    /// The keyword.
+    pub fn keyword(self) -> &'static str {
+        match self {
+            Order::After => "after",
+            Order::Before => "before",
+        }
+    }
+}
+
+/// A boolean formula over atoms, with its span.
+#[derive(Clone, Debug)]
+pub struct Formula {
+    /// What it is.
+    pub kind: FormulaKind,
+    /// Where it was written.
+    pub span: Span,
+    /// Whether the source wrapped it in parentheses.
+    pub parens: bool,
+}
+
+/// The kinds of formula.
+#[derive(Clone, Debug)]
+pub enum FormulaKind {
+    /// A name: `GoTo`, `GoTo1[2]`, `GoTo.moving`, `Bumper.collision`, `obst`, `success`.
+    Atom(Atom),
+    /// `!F`
+    Not(Box<Formula>),
+    /// `F && G && …`
+    And(Vec<Formula>),
+    /// `F || G …` or `E | F …`
+    Or(Vec<Formula>),
+    /// A part that did not parse.
+    Error,
+}
+
+/// A name in a property: `base[slot]….member`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Atom {
+    /// The base name (`GoTo`, `GoTo1`, an agent, an event label, or a keyword).
+    pub base: Ident,
+    /// `[j]` copy slots written after the base.
+    pub slots: Vec<u32>,
+    /// `.member`: a state or an event of the base.
+    pub member: Option<Ident>,
+}
+
+impl Atom {
+    /// The base with its slots, as instances are named: `GoTo1[2]`.
+    pub fn base_text(&self) -> String {
+        let mut s = self.base.name.clone();
+        for j in &self.slots {
+            s.push_str(&format!("[{j}]"));
+        }
+        s
+    }
+
+    /// The atom as written canonically.
+    pub fn to_source(&self) -> String {
+        match &self.member {
+            Some(m) => format!("{}.{}", self.base_text(), m.name),
+            None => self.base_text(),
+        }
+    }
+}
+
+impl Formula {
+    /// Visits every atom, left to right.
+    pub fn for_each_atom<'a>(&'a self, f: &mut dyn FnMut(&'a Atom, Span)) {
+        match &self.kind {
+            FormulaKind::Atom(a) => f(a, self.span),
+            FormulaKind::Not(x) => x.for_each_atom(f),
+            FormulaKind::And(v) | FormulaKind::Or(v) => v.iter().for_each(|x| x.for_each_atom(f)),
+            FormulaKind::Error => {}
         }
     }
 }

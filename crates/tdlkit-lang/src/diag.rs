@@ -185,6 +185,12 @@ pub mod codes {
     pub const NO_SUCH_TASK: &str = "E0019";
     /// A task compiled to more states than the configured limit.
     pub const TOO_LARGE: &str = "E0020";
+    /// A property names something that is not a process, instance, agent or event.
+    pub const PROPERTY_UNKNOWN: &str = "E0021";
+    /// `Name.member` where the member is not a state or event of `Name` (or both).
+    pub const PROPERTY_MEMBER: &str = "E0022";
+    /// An event where a state formula is expected, or the reverse, or a misplaced keyword.
+    pub const PROPERTY_KIND: &str = "E0023";
     /// A variable bound by `R<v>` that nothing uses.
     pub const UNUSED_BINDER: &str = "W0001";
     /// A process state that cannot be reached from the initial state.
@@ -231,6 +237,12 @@ pub mod codes {
         ),
         (NO_SUCH_TASK, "no such task, or an ambiguous task"),
         (TOO_LARGE, "the compiled automaton exceeds the state limit"),
+        (PROPERTY_UNKNOWN, "unknown name in a property"),
+        (PROPERTY_MEMBER, "no such state or event of a process"),
+        (
+            PROPERTY_KIND,
+            "an event where a state is expected, or the reverse",
+        ),
         (UNUSED_BINDER, "a binder variable is never used"),
         (UNREACHABLE_STATE, "unreachable state"),
         (

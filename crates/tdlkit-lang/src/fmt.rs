@@ -190,6 +190,13 @@ pub fn format_module(src: &str, parsed: &Parsed) -> String {
                 write_task(&mut out, t);
             }
             Item::Process(p) => write_process(&mut out, p, &mut c),
+            Item::Property(p) => {
+                for t in c.before(span.end) {
+                    out.push_str(t);
+                    out.push('\n');
+                }
+                write_property(&mut out, p);
+            }
         }
         if let Some(t) = c.trailing_after(span.end, limit) {
             out.push(' ');
@@ -228,6 +235,83 @@ fn write_task(out: &mut String, t: &Task) {
     }
     out.push_str(&expr_to_string(&t.body));
     out.push(';');
+}
+
+/// `property Name = …;` with `|` for every "or", `&&`, `!`, and parentheses where the
+/// source had them or the nesting needs them.
+fn write_property(out: &mut String, p: &Property) {
+    out.push_str("property ");
+    out.push_str(&p.name.name);
+    out.push_str(" = ");
+    match &p.body {
+        PropBody::Never { what, order } => {
+            out.push_str("never ");
+            write_formula(out, what, 0);
+            if let Some((o, f)) = order {
+                out.push(' ');
+                out.push_str(o.keyword());
+                out.push(' ');
+                write_formula(out, f, 0);
+            }
+        }
+        PropBody::Always { what, then } => {
+            out.push_str("always ");
+            write_formula(out, what, 0);
+            if let Some(g) = then {
+                out.push_str(" -> ");
+                write_formula(out, g, 0);
+            }
+        }
+        PropBody::Eventually { goal, unless } => {
+            out.push_str("eventually ");
+            write_formula(out, goal, 0);
+            if let Some(u) = unless {
+                out.push_str(" unless ");
+                write_formula(out, u, 0);
+            }
+        }
+    }
+    out.push(';');
+}
+
+/// `level`: 0 anywhere, 1 operand of `&&`, 2 operand of `!`.
+fn write_formula(out: &mut String, f: &Formula, level: u8) {
+    let need = match &f.kind {
+        FormulaKind::Or(_) => level >= 1,
+        FormulaKind::And(_) => level >= 2,
+        _ => false,
+    };
+    let paren = f.parens || need;
+    if paren {
+        out.push('(');
+    }
+    match &f.kind {
+        FormulaKind::Atom(a) => out.push_str(&a.to_source()),
+        FormulaKind::Not(x) => {
+            out.push('!');
+            write_formula(out, x, 2);
+        }
+        FormulaKind::And(v) => {
+            for (i, x) in v.iter().enumerate() {
+                if i > 0 {
+                    out.push_str(" && ");
+                }
+                write_formula(out, x, 1);
+            }
+        }
+        FormulaKind::Or(v) => {
+            for (i, x) in v.iter().enumerate() {
+                if i > 0 {
+                    out.push_str(" | ");
+                }
+                write_formula(out, x, 0);
+            }
+        }
+        FormulaKind::Error => out.push_str("<error>"),
+    }
+    if paren {
+        out.push(')');
+    }
 }
 
 fn names(v: &[Ident]) -> String {
@@ -363,6 +447,17 @@ mod tests {
         let p = parse(src, FileId(0));
         assert!(p.diagnostics.is_empty(), "{:#?}", p.diagnostics);
         format_module(src, &p)
+    }
+
+    #[test]
+    fn properties_are_canonical_and_a_fixed_point() {
+        let src = "T := GoTo # Detect;\nproperty  A=never(GoTo&&!Servo||Detect.watching) ;\nproperty B = never GoTo.start after Bumper.collision|Detect.sensor_failure;\nproperty C = always obst->(GoTo.obst|terminate);\nproperty D = eventually success unless failure;\nproperty E = always !(GoTo1[2].moving && bound);\n";
+        let out = fmt(src);
+        assert_eq!(
+            out,
+            "T := GoTo # Detect;\nproperty A = never (GoTo && !Servo | Detect.watching);\nproperty B = never GoTo.start after Bumper.collision | Detect.sensor_failure;\nproperty C = always obst -> (GoTo.obst | terminate);\nproperty D = eventually success unless failure;\nproperty E = always !(GoTo1[2].moving && bound);\n"
+        );
+        assert_eq!(fmt(&out), out);
     }
 
     #[test]

@@ -244,6 +244,32 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
                 i += 2;
                 Some(TokenKind::Bar2)
             }
+            b'|' => {
+                i += 1;
+                Some(TokenKind::Bar)
+            }
+            b'&' if two(b'&') => {
+                i += 2;
+                Some(TokenKind::AndAnd)
+            }
+            b'!' => {
+                i += 1;
+                Some(TokenKind::Bang)
+            }
+            b'[' => {
+                i += 1;
+                Some(TokenKind::LBracket)
+            }
+            b']' => {
+                i += 1;
+                Some(TokenKind::RBracket)
+            }
+            // A member access in a property (`GoTo.start`): only before a name, so a lone
+            // `.` (e.g. `3.`) stays an error.
+            b'.' if src[i + 1..].chars().next().is_some_and(is_ident_start) => {
+                i += 1;
+                Some(TokenKind::Dot)
+            }
             b'-' if two(b'>') => {
                 i += 2;
                 Some(TokenKind::Arrow)

@@ -14,7 +14,8 @@
 //! - [`token`], [`lexer`], [`parser`], [`ast`]: syntax; [`fmt`]: the canonical formatter;
 //!   [`tree`]: the paper's Figure-6 parse tree (text, DOT);
 //! - [`prelude`]: the behaviour models in scope everywhere; [`program`]: loading, imports,
-//!   name resolution and every check; [`compile`]: the operators' constructions.
+//!   name resolution and every check; [`props`]: `property` declarations for `tdl verify`;
+//!   [`compile`]: the operators' constructions.
 //!
 //! # Example
 //! ```
@@ -36,6 +37,7 @@ pub mod lexer;
 pub mod parser;
 pub mod prelude;
 pub mod program;
+pub mod props;
 pub mod span;
 pub mod token;
 pub mod tree;
@@ -43,6 +45,7 @@ pub mod tree;
 pub use compile::{Active, CompileOptions, Compiled, Instance};
 pub use diag::{render, render_all, render_json, Diagnostic, Label, RenderOptions, Severity};
 pub use program::{FsLoader, Loader, MemLoader, ProcessDef, Program, Resolved, TaskDef};
+pub use props::{PropertyDef, PropertyKind};
 pub use span::{FileId, SourceMap, Span, Spanned};
 
 /// The result of [`format_source`].

@@ -223,7 +223,7 @@ impl<'s> Parser<'s> {
         }
         let next = self.tok(at + 1).kind;
         match self.text(t) {
-            "process" | "task" if next == TokenKind::Ident => true,
+            "process" | "task" | "property" if next == TokenKind::Ident => true,
             "import" if next == TokenKind::Str => true,
             _ => next == TokenKind::ColonEq,
         }
@@ -252,12 +252,14 @@ impl<'s> Parser<'s> {
                 self.process().map(Item::Process)
             } else if self.is_kw(t, "task") && self.kind_at(1) == TokenKind::Ident {
                 self.task_keyword().map(Item::Task)
+            } else if self.is_kw(t, "property") && self.kind_at(1) == TokenKind::Ident {
+                self.property().map(Item::Property)
             } else if t.kind == TokenKind::Ident && self.kind_at(1) == TokenKind::ColonEq {
                 self.task_paper().map(Item::Task)
             } else {
                 self.expected(
                     "a declaration",
-                    "a file holds `process Name { … }`, `Name := expr;`, `task Name(p) = expr;` and `import \"file.tdl\";`",
+                    "a file holds `process Name { … }`, `Name := expr;`, `task Name(p) = expr;`, `property Name = …;` and `import \"file.tdl\";`",
                 );
                 self.bump();
                 Err(())
@@ -361,6 +363,176 @@ impl<'s> Parser<'s> {
         };
         self.expected("an operator or `;`", help);
         Err(())
+    }
+
+    // ---- properties ---------------------------------------------------------------------
+
+    fn property(&mut self) -> PResult<Property> {
+        let kw = self.bump();
+        let name = self.ident("a property name")?;
+        self.expect(
+            TokenKind::Eq,
+            "a property reads `property Name = never (GoTo && Servo);`",
+        )?;
+        self.depth = 0;
+        self.reported_deep = false;
+        let t = self.peek();
+        let body = if self.is_kw(t, "never") {
+            self.bump();
+            let what = self.formula()?;
+            let t = self.peek();
+            let order = if self.is_kw(t, "after") || self.is_kw(t, "before") {
+                self.bump();
+                let o = if self.text(t) == "after" {
+                    Order::After
+                } else {
+                    Order::Before
+                };
+                Some((o, self.formula()?))
+            } else {
+                None
+            };
+            PropBody::Never { what, order }
+        } else if self.is_kw(t, "always") {
+            self.bump();
+            let what = self.formula()?;
+            let then = if self.eat(TokenKind::Arrow).is_some() {
+                Some(self.formula()?)
+            } else {
+                None
+            };
+            PropBody::Always { what, then }
+        } else if self.is_kw(t, "eventually") {
+            self.bump();
+            let goal = self.formula()?;
+            let t = self.peek();
+            let unless = if self.is_kw(t, "unless") {
+                self.bump();
+                Some(self.formula()?)
+            } else {
+                None
+            };
+            PropBody::Eventually { goal, unless }
+        } else {
+            self.expected(
+                "`never`, `always` or `eventually`",
+                "a property is `never F`, `never E after F`, `never E before F`, `always F`, `always E -> G` or `eventually G unless E`",
+            );
+            return Err(());
+        };
+        self.end_of_decl("property")?;
+        Ok(Property {
+            name,
+            body,
+            span: kw.span.merge(Span::point(self.prev_end())),
+        })
+    }
+
+    fn formula(&mut self) -> PResult<Formula> {
+        let first = self.f_and()?;
+        if !matches!(self.kind(), TokenKind::Bar | TokenKind::Bar2) {
+            return Ok(first);
+        }
+        let mut v = vec![first];
+        while self.eat(TokenKind::Bar).is_some() || self.eat(TokenKind::Bar2).is_some() {
+            v.push(self.f_and()?);
+        }
+        let span = v[0].span.merge(v[v.len() - 1].span);
+        Ok(Formula {
+            kind: FormulaKind::Or(v),
+            span,
+            parens: false,
+        })
+    }
+
+    fn f_and(&mut self) -> PResult<Formula> {
+        let first = self.f_unary()?;
+        if !self.at(TokenKind::AndAnd) {
+            return Ok(first);
+        }
+        let mut v = vec![first];
+        while self.eat(TokenKind::AndAnd).is_some() {
+            v.push(self.f_unary()?);
+        }
+        let span = v[0].span.merge(v[v.len() - 1].span);
+        Ok(Formula {
+            kind: FormulaKind::And(v),
+            span,
+            parens: false,
+        })
+    }
+
+    fn f_unary(&mut self) -> PResult<Formula> {
+        let t = self.peek();
+        if self.depth >= MAX_DEPTH && matches!(t.kind, TokenKind::Bang | TokenKind::LParen) {
+            self.too_deep(t.span);
+            return Err(());
+        }
+        match t.kind {
+            TokenKind::Bang => {
+                self.bump();
+                self.depth += 1;
+                let inner = self.f_unary();
+                self.depth -= 1;
+                let inner = inner?;
+                let span = t.span.merge(inner.span);
+                Ok(Formula {
+                    kind: FormulaKind::Not(Box::new(inner)),
+                    span,
+                    parens: false,
+                })
+            }
+            TokenKind::LParen => {
+                self.bump();
+                self.depth += 1;
+                let inner = self.formula();
+                self.depth -= 1;
+                let mut inner = inner?;
+                let close = self.expect(TokenKind::RParen, "close the formula with `)`")?;
+                inner.span = t.span.merge(close.span);
+                inner.parens = true;
+                Ok(inner)
+            }
+            _ => {
+                let base = self.ident("a process, instance, event or state name")?;
+                let mut slots = Vec::new();
+                let mut end = base.span;
+                while self.eat(TokenKind::LBracket).is_some() {
+                    let n =
+                        self.expect(TokenKind::Number, "a copy slot is a number: `GoTo1[2]`")?;
+                    match self.text(n).parse::<u32>() {
+                        Ok(j) => slots.push(j),
+                        Err(_) => {
+                            self.error(
+                                Diagnostic::error(codes::SYNTAX, "a copy slot is a whole number")
+                                    .with_label(self.file, n.span, "not a slot number")
+                                    .with_help("write e.g. `GoTo1[2]`"),
+                            );
+                            return Err(());
+                        }
+                    }
+                    end = self
+                        .expect(TokenKind::RBracket, "close the slot with `]`")?
+                        .span;
+                }
+                let member = if self.eat(TokenKind::Dot).is_some() {
+                    let m = self.ident("a state or event name after `.`")?;
+                    end = m.span;
+                    Some(m)
+                } else {
+                    None
+                };
+                Ok(Formula {
+                    span: base.span.merge(end),
+                    kind: FormulaKind::Atom(Atom {
+                        base,
+                        slots,
+                        member,
+                    }),
+                    parens: false,
+                })
+            }
+        }
     }
 
     // ---- processes ----------------------------------------------------------------------
@@ -879,6 +1051,39 @@ mod tests {
             }
             ExprKind::Error => "ERR".into(),
         }
+    }
+
+    #[test]
+    fn properties_parse_with_precedence() {
+        let m = ok("property P = never (A && !B || C.x) after D[2].e | f;");
+        let Item::Property(p) = &m.items[0] else {
+            panic!()
+        };
+        let PropBody::Never {
+            what,
+            order: Some((Order::After, after)),
+        } = &p.body
+        else {
+            panic!()
+        };
+        let FormulaKind::Or(v) = &what.kind else {
+            panic!()
+        };
+        assert!(what.parens);
+        assert!(matches!(v[0].kind, FormulaKind::And(_)));
+        let FormulaKind::Or(w) = &after.kind else {
+            panic!()
+        };
+        let FormulaKind::Atom(a) = &w[0].kind else {
+            panic!()
+        };
+        assert_eq!(a.to_source(), "D[2].e");
+        // `property` followed by `:=` is still a task named `property`.
+        assert!(matches!(ok("property := GoTo;").items[0], Item::Task(_)));
+        // A task ends at a following property declaration.
+        assert_eq!(ok("T := A ; property P = never A;").items.len(), 2);
+        let bad = parse("property P = sometimes A;", FileId(0));
+        assert_eq!(bad.diagnostics[0].code, codes::SYNTAX);
     }
 
     #[test]

@@ -164,6 +164,7 @@ pub struct Program {
     processes: Vec<ProcessDef>,
     tasks: Vec<TaskDef>,
     names: HashMap<String, Resolved>,
+    properties: Vec<crate::props::PropertyDef>,
     diagnostics: Vec<Diagnostic>,
 }
 
@@ -238,6 +239,7 @@ impl Program {
             processes: Vec::new(),
             tasks: Vec::new(),
             names: HashMap::new(),
+            properties: Vec::new(),
             diagnostics: b.diags,
         };
         p.check();
@@ -285,6 +287,16 @@ impl Program {
             Resolved::Process(i, _) => Some(&self.processes[*i]),
             Resolved::Task(..) => None,
         }
+    }
+
+    /// The checked `property` declarations of the program's files, in source order.
+    pub fn properties(&self) -> &[crate::props::PropertyDef] {
+        &self.properties
+    }
+
+    /// The property named `name`.
+    pub fn property(&self, name: &str) -> Option<&crate::props::PropertyDef> {
+        self.properties.iter().find(|p| p.name == name)
     }
 
     /// The task named `name`.
@@ -367,6 +379,7 @@ impl Program {
         let mut defined: HashMap<String, (FileId, Span, bool)> = HashMap::new();
         let mut process_asts: Vec<(FileId, ast::Process)> = Vec::new();
         let mut task_asts: Vec<(FileId, ast::Task)> = Vec::new();
+        let mut property_asts: Vec<(FileId, ast::Property)> = Vec::new();
         // Root file first among user files so its tasks come first.
         let mut order: Vec<usize> = vec![0, self.root.0 as usize];
         order.extend((0..self.parsed.len()).filter(|&i| i != 0 && i != self.root.0 as usize));
@@ -378,6 +391,12 @@ impl Program {
                     Item::Process(p) => (&p.name, true),
                     Item::Task(t) => (&t.name, false),
                     Item::Import(_) => continue,
+                    Item::Property(p) => {
+                        if !from_prelude {
+                            property_asts.push((file, p.clone()));
+                        }
+                        continue;
+                    }
                 };
                 if let Some(&(pf, ps, pre)) = defined.get(&name.name) {
                     if pre && !from_prelude {
@@ -525,6 +544,7 @@ impl Program {
                 }
             }
         }
+        self.properties = crate::props::check_properties(self, &property_asts, &mut diags);
         self.check_recursion(&edges, &mut diags);
         self.check_event_scopes(&used_processes, &mut diags);
         // Stable order: by file, position; errors before warnings on ties.
@@ -1060,7 +1080,7 @@ struct Walker<'a> {
     free_seen: HashSet<String>,
 }
 
-fn edit_distance(a: &str, b: &str) -> usize {
+pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
     let a: Vec<char> = a.chars().collect();
     let b: Vec<char> = b.chars().collect();
     let mut prev: Vec<usize> = (0..=b.len()).collect();

@@ -53,6 +53,18 @@ pub enum TokenKind {
     Epsilon,
     /// `...` or `…` (a variadic parameter)
     Ellipsis,
+    /// `|` (alternative events in a property)
+    Bar,
+    /// `&&` (conjunction in a property)
+    AndAnd,
+    /// `!` (negation in a property)
+    Bang,
+    /// `[` (a `::` copy slot in an instance name, `GoTo1[2]`)
+    LBracket,
+    /// `]`
+    RBracket,
+    /// `.` before a name (a member in a property, `GoTo.start`)
+    Dot,
     /// End of input.
     Eof,
 }
@@ -83,6 +95,12 @@ impl TokenKind {
             TokenKind::Minus => "`-`",
             TokenKind::Epsilon => "`ε`",
             TokenKind::Ellipsis => "`...`",
+            TokenKind::Bar => "`|`",
+            TokenKind::AndAnd => "`&&`",
+            TokenKind::Bang => "`!`",
+            TokenKind::LBracket => "`[`",
+            TokenKind::RBracket => "`]`",
+            TokenKind::Dot => "`.`",
             TokenKind::Eof => "end of file",
         }
     }

@@ -374,3 +374,62 @@ fn the_prelude_is_clean() {
     assert!(p.diagnostics().is_empty(), "{}", rendered("", &p, &[]));
     assert_eq!(p.processes().len(), tdlkit_lang::prelude::PROCESSES.len());
 }
+
+#[test]
+fn e0021_property_unknown_name() {
+    case(
+        "e0021",
+        codes::PROPERTY_UNKNOWN,
+        "A := GoTo # Detect;\nproperty P = never (GoTo && Srevo);",
+        "Srevo",
+    );
+}
+
+#[test]
+fn e0022_property_unknown_member() {
+    case(
+        "e0022",
+        codes::PROPERTY_MEMBER,
+        "A := GoTo # Detect;\nproperty P = never GoTo.strat after Detect.obst;",
+        "strat",
+    );
+}
+
+#[test]
+fn e0023_property_event_for_state() {
+    case(
+        "e0023",
+        codes::PROPERTY_KIND,
+        "A := GoTo # Detect;\nproperty P = never (GoTo && obst);",
+        "obst",
+    );
+}
+
+#[test]
+fn properties_resolve_without_diagnostics() {
+    let p = program(
+        b"A := GoTo # Detect;\n\
+          property Mutex = never (GoTo.moving && Servo);\n\
+          property Order = never GoTo.start after Detect.sensor_failure;\n\
+          property Before = never Detect.start before GoTo1.start;\n\
+          property Resp = always obst -> (GoTo.obst | terminate);\n\
+          property Succ = eventually success unless failure;\n\
+          property Inv = always !(GoTo1[2] && bound);\n\
+          property Ev = never self.obst | GoTo.platform_failure;\n",
+    );
+    assert!(p.diagnostics().is_empty(), "{}", rendered("", &p, &[]));
+    assert_eq!(p.properties().len(), 7);
+    use tdlkit_lang::PropertyKind;
+    assert!(matches!(
+        p.property("Mutex").unwrap().kind,
+        PropertyKind::NeverState(_)
+    ));
+    assert!(matches!(
+        p.property("Ev").unwrap().kind,
+        PropertyKind::NeverEvent { order: None, .. }
+    ));
+    assert!(matches!(
+        p.property("Resp").unwrap().kind,
+        PropertyKind::Response { .. }
+    ));
+}
