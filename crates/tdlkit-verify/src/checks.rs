@@ -478,7 +478,7 @@ pub(crate) fn bound(m: &Model, copies: u32) -> Vec<Finding> {
 }
 
 /// Per instance and local state, the compiled events that take it into a failure state.
-fn failure_events(m: &Model) -> Vec<Vec<Vec<EventId>>> {
+pub(crate) fn failure_events(m: &Model) -> Vec<Vec<Vec<EventId>>> {
     m.c.instances
         .iter()
         .enumerate()

@@ -24,6 +24,7 @@
 
 mod checks;
 mod model;
+mod props;
 mod report;
 
 pub use report::{format_trace, Finding, Kind, Report, SpanRef};
@@ -88,6 +89,10 @@ pub fn verify(
     findings.extend(checks::unreachable_success(&m));
     findings.extend(checks::blocked_uncontrollable(&m));
     findings.extend(checks::bound(&m, opts.copies));
+    let matcher = props::Matcher::new(&m);
+    for p in program.properties() {
+        findings.extend(props::check(&matcher, p));
+    }
     if opts.notes {
         findings.extend(checks::failure_causes(&m));
         findings.extend(checks::nondeterminism(&m));

@@ -114,6 +114,9 @@ pub struct Finding {
     /// Where the finding points when no instance is active (e.g. the task's name).
     #[serde(skip)]
     pub(crate) fallback: Option<(FileId, Span, String)>,
+    /// Secondary labels shown by the text rendering only (e.g. the property's declaration).
+    #[serde(skip)]
+    pub(crate) extra: Vec<(FileId, Span, String)>,
 }
 
 impl Finding {
@@ -127,6 +130,7 @@ impl Finding {
             notes: Vec::new(),
             help: None,
             fallback: None,
+            extra: Vec::new(),
         }
     }
 
@@ -144,6 +148,13 @@ impl Finding {
             if let Some((f, sp, text)) = &self.fallback {
                 d = d.with_label(*f, *sp, text.clone());
             }
+        }
+        for (f, sp, text) in &self.extra {
+            d = if d.labels.is_empty() {
+                d.with_label(*f, *sp, text.clone())
+            } else {
+                d.with_secondary(*f, *sp, text.clone())
+            };
         }
         d = d.with_note(format!("trace: {}", format_trace(&self.trace)));
         for n in &self.notes {
