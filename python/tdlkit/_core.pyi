@@ -10,8 +10,10 @@ __all__ = [
     "Automaton",
     "Compiled",
     "Program",
+    "Runner",
     "__version__",
     "accessible",
+    "behaviour_requirements",
     "blocking_witness",
     "coaccessible",
     "controllability_violation",
@@ -26,10 +28,12 @@ __all__ = [
     "language_equal",
     "language_included",
     "minimize",
+    "platforms",
     "product",
     "project",
     "supcon",
     "trim",
+    "world_geometry",
 ]
 
 @final
@@ -117,3 +121,35 @@ class Program:
     def tree(self, task: str | None = None, format: str = "text") -> str: ...
 
 def format_source(source: bytes, path: str) -> tuple[str | None, str, str]: ...
+
+@final
+class Runner:
+    def __new__(
+        cls,
+        program: Program,
+        task: str | None,
+        world: str,
+        platform_name: str,
+        *,
+        start: tuple[float, float, float] | None = None,
+        agents: list[tuple[str, str | None, tuple[float, float, float] | None]] = ...,
+        seed: int = 0,
+        dt: float = 0.1,
+        max_time: float = 600.0,
+        strict: bool = False,
+        goal: tuple[float, float] | None = None,
+        params: list[tuple[str, str]] = ...,
+        copies: int = 3,
+        behaviours: dict[str, Any] | None = None,
+        sample_every: int = 1,
+    ) -> Runner: ...
+    def advance(self, until: float) -> bool: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def state(self) -> str: ...
+    def finish(self) -> str: ...
+
+def world_geometry(path: str) -> str: ...
+def platforms() -> list[tuple[str, str, list[str]]]: ...
+def behaviour_requirements(process: str) -> list[str]: ...

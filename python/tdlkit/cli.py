@@ -61,23 +61,74 @@ def main() -> None:
     """Robot tasks as process expressions: check, compile, draw, format."""
 
 
+def _platform_findings(prog: lang.Program, platform: str) -> list[dict[str, object]]:
+    """Leaves whose behaviour needs a capability ``platform`` lacks (code P0001)."""
+    from tdlkit import _core
+    from tdlkit.run import platforms
+
+    known = platforms()
+    if platform not in known:
+        _fail(f"unknown platform `{platform}` (platforms: {', '.join(sorted(known))})", 2)
+    have = set(known[platform]["capabilities"])
+    findings: list[dict[str, object]] = []
+    seen: set[tuple[str, int, int]] = set()
+    for task in prog.tasks:
+        try:
+            compiled = task.compile(1)
+        except TdlError:
+            continue
+        for inst in compiled.instances:
+            missing = [c for c in _core.behaviour_requirements(inst.process) if c not in have]
+            key = (inst.file, inst.line, inst.col)
+            if missing and key not in seen:
+                seen.add(key)
+                findings.append(
+                    {
+                        "severity": "error",
+                        "code": "P0001",
+                        "message": f"{inst.process} needs {', '.join(missing)}, "
+                        f"which the {platform} platform lacks",
+                        "file": inst.file,
+                        "line": inst.line,
+                        "col": inst.col,
+                        "task": task.name,
+                        "help": "run this task on a platform that has it: "
+                        + ", ".join(
+                            n
+                            for n, p in sorted(known.items())
+                            if set(missing) <= set(p["capabilities"])
+                        ),
+                    }
+                )
+    return findings
+
+
 @main.command()
 @click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False))
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text")
-def check(files: tuple[str, ...], fmt: str) -> None:
+@click.option("--platform", default=None, help="Also check that every behaviour can run on it.")
+def check(files: tuple[str, ...], fmt: str, platform: str | None) -> None:
     """Check TDL files: exit 0 if clean (warnings allowed), 1 on errors."""
     failed = False
     report: list[dict[str, object]] = []
     for path in files:
         prog = _load(path)
         failed |= prog.has_errors
+        extra = _platform_findings(prog, platform) if platform and not prog.has_errors else []
+        failed |= bool(extra)
         if fmt == "json":
-            report.append({"file": path, "diagnostics": prog.diagnostics()})
+            report.append({"file": path, "diagnostics": prog.diagnostics() + extra})
             continue
+        for f in extra:
+            click.echo(
+                f"error[{f['code']}]: {f['message']}\n --> {f['file']}:{f['line']}:{f['col']}"
+                f" (task {f['task']})\n  = help: {f['help']}\n",
+                err=True,
+            )
         text = prog.render_diagnostics(color=_color(sys.stderr))
         if text:
             click.echo(text, err=True)
-        counts = [d["severity"] for d in prog.diagnostics()]
+        counts = [d["severity"] for d in prog.diagnostics() + extra]
         errors, warnings = counts.count("error"), counts.count("warning")
         status = "error" if errors else "ok"
         tasks = ", ".join(t.name for t in prog.tasks) or "no tasks"
@@ -179,6 +230,115 @@ def fmt(files: tuple[str, ...], check_only: bool) -> None:
             _write_text(path, formatted)
             click.echo(f"formatted {path}", err=True)
     sys.exit(status)
+
+
+def _load_behaviours(specs: tuple[str, ...]) -> list[type]:
+    import importlib
+
+    out = []
+    for spec in specs:
+        module, _, name = spec.partition(":")
+        try:
+            obj = getattr(importlib.import_module(module), name)
+        except (ImportError, AttributeError) as exc:
+            _fail(f"--behaviours {spec}: {exc}", 2)
+        out.append(obj)
+    return out
+
+
+def _floats(text: str | None, n: tuple[int, ...], what: str) -> list[float] | None:
+    if text is None:
+        return None
+    try:
+        values = [float(x) for x in text.split(",")]
+    except ValueError:
+        _fail(f"{what} must be numbers separated by commas, got `{text}`", 2)
+    if len(values) not in n:
+        _fail(f"{what} takes {' or '.join(map(str, n))} numbers, got {len(values)}", 2)
+    return values
+
+
+@main.command()
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("--task", default=None)
+@click.option("--world", required=True, help="A world file or a name under worlds/.")
+@click.option("--platform", default="labmate", help="labmate or robuter.")
+@click.option("--seed", type=int, default=0)
+@click.option("--start", default=None, help="x,y,θ in metres and radians.")
+@click.option("--goal", default=None, help="x,y in metres.")
+@click.option("--param", "params", multiple=True, help="A task parameter: name=value.")
+@click.option("--max-time", type=float, default=600.0, help="Simulated seconds.")
+@click.option("--strict", is_flag=True, help="Fail on the first unexpected event.")
+@click.option("--copies", type=click.IntRange(1, 64), default=3)
+@click.option(
+    "--behaviours", "behaviour_specs", multiple=True, help="module:Class of a Python behaviour."
+)
+@click.option("--out", default=None, help="Output directory (default out/run).")
+@click.option("--no-figure", is_flag=True, help="Skip figure.png/pdf.")
+def run(
+    file: str,
+    task: str | None,
+    world: str,
+    platform: str,
+    seed: int,
+    start: str | None,
+    goal: str | None,
+    params: tuple[str, ...],
+    max_time: float,
+    strict: bool,
+    copies: int,
+    behaviour_specs: tuple[str, ...],
+    out: str | None,
+    no_figure: bool,
+) -> None:
+    """Run a task on a simulated robot; write summary, trace, MCAP log and figure."""
+    from tdlkit.run import run as run_task
+
+    parsed = {}
+    for p in params:
+        name, eq, value = p.partition("=")
+        if not eq or not name:
+            _fail(f"--param takes name=value, got `{p}`", 2)
+        parsed[name] = value
+    prog = _load(file)
+    progress_on = sys.stderr.isatty()
+
+    def progress(t: float, state: str) -> None:
+        if progress_on:
+            click.echo(f"\r  t={t:7.1f} s  {state[:70]:<70}", err=True, nl=False)
+
+    try:
+        result = run_task(
+            prog,
+            task,
+            world=world,
+            platform=platform,
+            seed=seed,
+            start=_floats(start, (2, 3), "--start"),
+            goal=_floats(goal, (2,), "--goal"),
+            params=parsed,
+            max_time=max_time,
+            strict=strict,
+            copies=copies,
+            behaviours=_load_behaviours(behaviour_specs),
+            progress=progress,
+        )
+    except TdlError as exc:
+        _report_tdl_error(exc)
+    except TdlkitError as exc:
+        _fail(str(exc))
+    if progress_on:
+        click.echo("", err=True)
+    target = result.write(out or "out/run", figure=not no_figure)
+    s = result.summary
+    click.echo(
+        f"{result.task or 'task'}: {s['status']} in {s['sim_time']:.1f} s, "
+        f"goal {'reached' if s['goal_reached'] else 'not reached'}, "
+        f"{s['collisions']} collision(s), "
+        f"path {s['path_length']:.1f} m, odometry error {s['final_odometry_error']:.2f} m, "
+        f"{s['events']} events -> {target}"
+    )
+    sys.exit(0)
 
 
 if __name__ == "__main__":

@@ -81,13 +81,24 @@ class TdlCheckError(TdlError):
     """The program parses but the checker or the compiler rejects it."""
 
 
+class WorldError(TdlkitError, ValueError):
+    """A world file cannot be read or is malformed (with its line and field)."""
+
+
+class RunError(TdlkitError):
+    """A run cannot start: an unknown platform, a missing robot, a behaviour the platform
+    cannot carry, a process without a behaviour."""
+
+
 __all__ = [
     "AlphabetError",
     "AutomatonFormatError",
+    "RunError",
     "StateLimitError",
     "TdlCheckError",
     "TdlError",
     "TdlSyntaxError",
     "TdlkitError",
     "TdlkitIOError",
+    "WorldError",
 ]

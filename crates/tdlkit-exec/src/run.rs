@@ -208,6 +208,7 @@ pub struct Executor {
     failure_event: Option<String>,
     drivers: Vec<String>,
     ended: Option<String>,
+    ticks: u64,
 }
 
 /// Why a run could not start.
@@ -344,6 +345,7 @@ impl Executor {
             failure_event: None,
             drivers,
             ended: None,
+            ticks: 0,
         })
     }
 
@@ -419,12 +421,17 @@ impl Executor {
             }
         }
         let slot = &mut self.slots[i as usize];
-        match slot.behaviour.start(&params) {
+        let started = slot
+            .behaviour
+            .start(&params)
+            .map_err(|e| format!("could not start: {e}"));
+        let started = started.and_then(|()| match slot.behaviour.fault() {
+            Some(why) => Err(why),
+            None => Ok(()),
+        });
+        match started {
             Ok(()) => slot.running = true,
-            Err(e) => {
-                let note = format!("could not start: {e}");
-                self.fail_instance(i, note);
-            }
+            Err(note) => self.fail_instance(i, note),
         }
     }
 
@@ -518,12 +525,20 @@ impl Executor {
                 agents: &others,
             };
             let step = self.slots[i].behaviour.step(&obs, dt);
-            outputs.push((i as u32, step));
+            let fault = self.slots[i].behaviour.fault();
+            outputs.push((i as u32, step, fault));
         }
         let mut commands: Vec<Vec<(Command, String)>> = vec![Vec::new(); n_agents];
-        for (i, step) in outputs {
+        for (i, step, fault) in outputs {
             if !self.slots[i as usize].running {
                 continue; // interrupted earlier this tick: its output is void
+            }
+            if let Some(why) = fault {
+                self.fail_instance(i, why);
+                if self.ended.is_some() {
+                    return;
+                }
+                continue;
             }
             let a = self.slots[i as usize].agent;
             let now = self.now();
@@ -650,37 +665,63 @@ impl Executor {
         }
     }
 
+    /// Whether the run has ended (final state, time limit, or a strict-mode failure).
+    pub fn is_done(&self) -> bool {
+        self.ended.is_some()
+    }
+
+    /// Simulated seconds so far.
+    pub fn time(&self) -> f64 {
+        self.sim.time()
+    }
+
+    /// One tick; returns whether the run has ended.
+    pub fn tick(&mut self) -> bool {
+        if self.ended.is_some() {
+            return true;
+        }
+        if self.ticks == 0 {
+            self.sample(0);
+        }
+        self.tick_events.clear();
+        self.settle();
+        if self.ended.is_none() {
+            if let Some(st) = self.sup.status() {
+                self.ended = Some(st.as_str().to_owned());
+            }
+        }
+        if self.ended.is_none() && self.now() + 1e-9 >= self.config.max_time {
+            self.ended = Some("timeout".into());
+        }
+        if self.ended.is_some() {
+            self.log_tick();
+            return true;
+        }
+        self.step_world();
+        self.ticks += 1;
+        let tick = self.ticks;
+        self.sample(tick);
+        if self.config.sample_every > 0 && tick.is_multiple_of(5 * self.config.sample_every as u64)
+        {
+            self.sonar_rays();
+        }
+        self.log_tick();
+        self.ended.is_some()
+    }
+
+    /// Ticks until `until` simulated seconds or the end; returns whether the run has ended.
+    pub fn advance(&mut self, until: f64) -> bool {
+        while !self.tick() {
+            if self.now() + 1e-9 >= until {
+                return false;
+            }
+        }
+        true
+    }
+
     /// Runs to a final state or the time limit.
     pub fn run(mut self) -> RunResult {
-        let mut tick: u64 = 0;
-        self.sample(0);
-        loop {
-            self.tick_events.clear();
-            self.settle();
-            if self.ended.is_none() {
-                if let Some(st) = self.sup.status() {
-                    self.ended = Some(st.as_str().to_owned());
-                }
-            }
-            if self.ended.is_some() {
-                self.log_tick();
-                break;
-            }
-            if self.now() + 1e-9 >= self.config.max_time {
-                self.ended = Some("timeout".into());
-                self.log_tick();
-                break;
-            }
-            self.step_world();
-            tick += 1;
-            self.sample(tick);
-            if self.config.sample_every > 0
-                && tick.is_multiple_of(5 * self.config.sample_every as u64)
-            {
-                self.sonar_rays();
-            }
-            self.log_tick();
-        }
+        while !self.tick() {}
         self.finish()
     }
 
@@ -691,7 +732,8 @@ impl Executor {
             .push((self.now(), state.0, self.sup.describe(), events));
     }
 
-    fn finish(mut self) -> RunResult {
+    /// Ends the run (stopping every behaviour) and returns its record.
+    pub fn finish(mut self) -> RunResult {
         for s in &mut self.slots {
             if s.running {
                 s.behaviour.stop();

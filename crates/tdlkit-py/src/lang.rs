@@ -43,6 +43,12 @@ pub struct PyProgram {
     inner: Program,
 }
 
+impl PyProgram {
+    pub(crate) fn inner(&self) -> &Program {
+        &self.inner
+    }
+}
+
 #[pymethods]
 impl PyProgram {
     /// Loads a file and its imports (errors become diagnostics, never exceptions).

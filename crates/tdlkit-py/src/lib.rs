@@ -9,6 +9,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+mod exec;
 mod lang;
 
 use tdlkit_automata as engine;
@@ -454,5 +455,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(blocking_witness, m)?)?;
     m.add_function(wrap_pyfunction!(deadlocks, m)?)?;
     lang::register(m)?;
+    exec::register(m)?;
     Ok(())
 }

@@ -1,0 +1,236 @@
+"""Running a task on a simulated robot, and what a run leaves behind.
+
+:func:`run` compiles a task, executes its supervisor against the built-in behaviours (or
+your :class:`~tdlkit.behaviour.Behaviour` classes) on a platform in a world, and returns a
+:class:`Run`. :meth:`Run.write` puts the outputs of ``tdl run`` into a directory:
+
+* ``summary.json``: ``status`` (success / failure / timeout / bound), ``goal_reached``,
+  ``collisions``, ``sim_time``, ``path_length``, ``final_odometry_error``, ``events``, …;
+* ``trace.jsonl``: one event per line, ``t``, ``event`` (the compiled automaton's event
+  name), ``kind`` (controllable / uncontrollable / unexpected), ``instance``;
+* ``run.mcap``: poses, sonar, detected obstacles, map and supervisor (Foxglove schemas);
+* ``figure.png`` and ``figure.pdf``: the paper-style figure.
+
+The same seed gives the same run, byte for byte.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import os
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from tdlkit import _core
+from tdlkit.automaton import _write_text
+from tdlkit.behaviour import Behaviour, adapters
+from tdlkit.errors import TdlkitIOError, WorldError
+from tdlkit.lang import Program, load
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+
+
+def world_path(world: str | os.PathLike[str]) -> Path:
+    """A world file: a path, or the name of a world under ``$TDLKIT_WORLDS`` or ``worlds/``.
+
+    Raises:
+        WorldError: no such world (the message lists the known ones).
+    """
+    p = Path(world)
+    if p.is_file():
+        return p
+    dirs = [Path(d) for d in os.environ.get("TDLKIT_WORLDS", "").split(os.pathsep) if d]
+    dirs += [Path.cwd() / "worlds", ROOT / "worlds"]
+    for d in dirs:
+        for candidate in (d / f"{world}.toml", d / str(world)):
+            if candidate.is_file():
+                return candidate
+    known = sorted({f.stem for d in dirs if d.is_dir() for f in d.glob("*.toml")})
+    raise WorldError(f"no world `{world}` (known: {', '.join(known) or 'none'})", path=str(world))
+
+
+def world_geometry(world: str | os.PathLike[str]) -> dict[str, Any]:
+    """The geometry of a world (walls, doors, obstacles, starts, goals, bounds)."""
+    geometry: dict[str, Any] = json.loads(_core.world_geometry(str(world_path(world))))
+    return geometry
+
+
+def platforms() -> dict[str, dict[str, Any]]:
+    """The built-in platforms: description and capabilities."""
+    return {n: {"description": d, "capabilities": caps} for n, d, caps in _core.platforms()}
+
+
+@dataclass
+class Run:
+    """The record of one run."""
+
+    summary: dict[str, Any]
+    """The outcome (see the module doc)."""
+    trace: list[dict[str, Any]]
+    """Every event, in order."""
+    samples: list[dict[str, Any]]
+    """Robot poses per tick (true and odometry), the driving behaviour, sonar rays."""
+    detected: list[tuple[str, list[tuple[float, float]]]]
+    """Obstacle points Detect reported, per agent."""
+    supervisor: list[tuple[float, int, str, list[str]]]
+    """``(t, state, description, events)`` after each tick."""
+    world: str
+    """The world file."""
+    goal: tuple[float, float] | None
+    """The goal, if any."""
+    task: str | None
+    """The task's name."""
+
+    @property
+    def status(self) -> str:
+        """``success``, ``failure``, ``timeout`` or ``bound``."""
+        return str(self.summary["status"])
+
+    def trace_jsonl(self) -> str:
+        """The trace as JSON lines."""
+        return "".join(json.dumps(e, separators=(",", ":")) + "\n" for e in self.trace)
+
+    def write(self, out: str | os.PathLike[str], *, mcap: bool = True, figure: bool = True) -> Path:
+        """Writes the run's files into ``out`` (created if needed)."""
+        d = Path(out)
+        try:
+            d.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise TdlkitIOError(f"{out}: {exc.strerror or exc}", path=str(out)) from None
+        _write_text(d / "summary.json", json.dumps(self.summary, indent=2) + "\n")
+        _write_text(d / "trace.jsonl", self.trace_jsonl())
+        geometry = world_geometry(self.world) if (mcap or figure) else {}
+        if mcap:
+            self.write_mcap(d / "run.mcap", geometry)
+        if figure:
+            from tdlkit import plots
+
+            title = f"{self.task or 'task'} on {Path(self.world).stem}: {self.status}"
+            plots.save_run_figure(
+                geometry, _plain(self), d / "figure.png", title=title, goal=self.goal
+            )
+        return d
+
+    def write_mcap(self, path: Path, geometry: Mapping[str, Any]) -> None:
+        """Writes ``run.mcap``."""
+        from tdlkit.runlog import RunLog
+
+        segments = []
+        for wall in geometry.get("walls", []):
+            pts = wall["points"]
+            segments += [(*a, *b) for a, b in itertools.pairwise(pts)]
+        goals = [tuple(g["at"]) for g in geometry.get("goals", [])]
+        with RunLog(path) as log:
+            log.map(segments, goals=goals)
+            agents = sorted({s["agent"] for s in self.samples})
+            multi = len(agents) > 1
+            for s in self.samples:
+                prefix = f"/{s['agent']}" if multi else ""
+                x, y, th = s["pose"]
+                log.pose(s["t"], x, y, th, prefix=prefix)
+                ox, oy, oth = s["odom"]
+                log.pose(s["t"], ox, oy, oth, odometry=True, prefix=prefix)
+                if s["sonar"]:
+                    log.sonar(s["t"], [tuple(r) for r in s["sonar"]], prefix=prefix)
+            for t, state, desc, events in self.supervisor:
+                active = [] if desc in ("success", "failure", "bound", "-") else desc.split(", ")
+                status = desc if desc in ("success", "failure", "bound") else None
+                log.supervisor(t, state, desc, active, events, status)
+            end = self.summary["sim_time"]
+            for agent, pts in self.detected:
+                if pts:
+                    log.obstacles(end, pts, prefix=f"/{agent}" if multi else "")
+
+
+def _plain(r: Run) -> dict[str, Any]:
+    return {"samples": r.samples, "detected": r.detected}
+
+
+def _pose(v: Sequence[float] | None) -> tuple[float, float, float] | None:
+    if v is None:
+        return None
+    if len(v) == 2:
+        return (float(v[0]), float(v[1]), math.pi / 2)
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def run(
+    source: str | os.PathLike[str] | Program,
+    task: str | None = None,
+    *,
+    world: str | os.PathLike[str],
+    platform: str = "labmate",
+    seed: int = 0,
+    start: Sequence[float] | None = None,
+    goal: Sequence[float] | None = None,
+    params: Mapping[str, str] | None = None,
+    max_time: float = 600.0,
+    strict: bool = False,
+    copies: int = 3,
+    dt: float = 0.1,
+    behaviours: Sequence[type[Behaviour]] = (),
+    agents: Mapping[str, tuple[str | None, Sequence[float] | None]] | None = None,
+    sample_every: int = 1,
+    progress: Callable[[float, str], None] | None = None,
+    progress_every: float = 5.0,
+) -> Run:
+    """Runs ``task`` of a TDL file (or program) in ``world`` on ``platform``.
+
+    Raises:
+        TdlSyntaxError, TdlCheckError: the program or task is invalid.
+        WorldError: the world is unknown or malformed.
+        RunError: the run cannot start (unknown platform, a behaviour the platform cannot
+            carry — ``Servo`` needs the Robuter's door detector).
+
+    ``progress(sim_time, state)`` is called every ``progress_every`` simulated seconds.
+    """
+    program = source if isinstance(source, Program) else load(source)
+    wpath = world_path(world)
+    extra = [(name, plat, _pose(pose)) for name, (plat, pose) in (agents or {}).items()]
+    g = (float(goal[0]), float(goal[1])) if goal is not None else None
+    runner = _core.Runner(
+        program._inner,
+        task,
+        str(wpath),
+        platform,
+        start=_pose(start),
+        agents=extra,
+        seed=seed,
+        dt=dt,
+        max_time=max_time,
+        strict=strict,
+        goal=g,
+        params=sorted((params or {}).items()),
+        copies=copies,
+        behaviours=adapters(behaviours) if behaviours else None,
+        sample_every=sample_every,
+    )
+    step = max(dt, progress_every) if progress is not None else max_time
+    t = 0.0
+    while True:
+        t += step
+        done = runner.advance(t)
+        if progress is not None:
+            progress(runner.time, runner.state)
+        if done:
+            break
+    raw = json.loads(runner.finish())
+    used_goal = raw.get("goal")
+    names = [t.name for t in program.tasks]
+    return Run(
+        summary=raw["summary"],
+        trace=raw["trace"],
+        samples=raw["samples"],
+        detected=[(a, [tuple(p) for p in pts]) for a, pts in raw["detected"]],
+        supervisor=[tuple(x) for x in raw["supervisor"]],
+        world=str(wpath),
+        goal=tuple(used_goal) if used_goal else None,
+        task=task or (names[0] if len(names) == 1 else None),
+    )
+
+
+__all__ = ["Run", "platforms", "run", "world_geometry", "world_path"]

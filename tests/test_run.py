@@ -1,0 +1,240 @@
+"""Running tasks on simulated robots: conformance, determinism, outputs, user behaviours,
+watchdog, platform capabilities and bad input."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+import tdlkit
+from tdlkit import automata as A
+from tdlkit.behaviour import Behaviour, Observation, Step
+from tdlkit.cli import main
+from tdlkit.errors import RunError, WorldError
+from tdlkit.run import run
+from tdlkit.runlog import read_topics
+
+ROOT = Path(__file__).resolve().parent.parent
+PAPER = ROOT / "examples" / "paper.tdl"
+
+
+def replay(automaton: tdlkit.Automaton, trace: list[dict[str, object]]) -> set[int]:
+    """The states the accepted events of ``trace`` can lead to (ε-moves in between)."""
+    eps: dict[int, list[int]] = {}
+    moves: dict[tuple[int, str], list[int]] = {}
+    for s, e, t in automaton.transitions():
+        if e is None:
+            eps.setdefault(s, []).append(t)
+        else:
+            moves.setdefault((s, e), []).append(t)
+
+    def closure(states: set[int]) -> set[int]:
+        todo, seen = list(states), set(states)
+        while todo:
+            for t in eps.get(todo.pop(), []):
+                if t not in seen:
+                    seen.add(t)
+                    todo.append(t)
+        return seen
+
+    assert automaton.initial is not None
+    cur = closure({automaton.initial})
+    for entry in trace:
+        if entry["kind"] == "unexpected":
+            continue
+        nxt = {t for s in cur for t in moves.get((s, str(entry["event"])), [])}
+        assert nxt, f"{entry} is not a move of the compiled automaton"
+        cur = closure(nxt)
+    return cur
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_single_room_trace_is_a_trace_of_the_supervisor(seed: int) -> None:
+    prog = tdlkit.load(PAPER)
+    automaton = prog.task("Agent").compile().automaton
+    r = run(prog, "Agent", world="grasp-lab", platform="labmate", seed=seed)
+    assert r.status in {"success", "failure", "timeout"}
+    ends = replay(automaton, r.trace)
+    if r.status != "timeout":
+        assert any(automaton.status(s) == r.status for s in ends)
+    names = set(automaton.event_names)
+    assert all(e["event"] in names for e in r.trace if e["kind"] != "unexpected")
+    assert {e["kind"] for e in r.trace} <= {"controllable", "uncontrollable", "unexpected"}
+    assert r.trace[0]["event"] == "Init1.start" and r.trace[0]["kind"] == "controllable"
+    if r.status == "success":
+        assert r.summary["goal_reached"]
+
+
+def test_same_seed_same_bytes(tmp_path: Path) -> None:
+    a = run(PAPER, "Agent", world="grasp-lab", seed=5, max_time=120)
+    b = run(PAPER, "Agent", world="grasp-lab", seed=5, max_time=120)
+    assert a.trace_jsonl() == b.trace_jsonl()
+    assert a.summary == b.summary and a.samples == b.samples
+    c = run(PAPER, "Agent", world="grasp-lab", seed=6, max_time=120)
+    assert c.samples != a.samples
+
+
+def test_room_to_room_runs_on_the_robuter_only() -> None:
+    r = run(PAPER, "MultiRoom", world="aalborg-d1", platform="robuter", seed=1, max_time=300)
+    assert r.status in {"success", "failure", "timeout", "bound"}
+    started = [e["event"] for e in r.trace if e["kind"] == "controllable"]
+    assert "Plan1.start" in started and any(e.startswith("GoTo1[1]") for e in started)
+    with pytest.raises(RunError, match=r"Servo.*labmate"):
+        run(PAPER, "MultiRoom", world="aalborg-d1", platform="labmate")
+
+
+def test_write_produces_every_output(tmp_path: Path) -> None:
+    r = run(PAPER, "Agent", world="grasp-lab", seed=1, max_time=60)
+    r.write(tmp_path)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    for key in (
+        "status",
+        "goal_reached",
+        "collisions",
+        "sim_time",
+        "path_length",
+        "final_odometry_error",
+        "events",
+    ):
+        assert key in summary
+    lines = (tmp_path / "trace.jsonl").read_text().splitlines()
+    assert len(lines) == summary["events"] and json.loads(lines[0])["event"] == "Init1.start"
+    topics = read_topics(tmp_path / "run.mcap")
+    assert topics["/pose/true"] == len(r.samples) and topics["/supervisor"] >= 1
+    assert "/map" in topics and "/sonar" in topics
+    assert (tmp_path / "figure.png").stat().st_size > 10_000
+    assert (tmp_path / "figure.pdf").read_bytes().startswith(b"%PDF")
+
+
+class StraightGoTo(Behaviour):
+    """Drives straight at the goal; reports at_goal within 0.3 m."""
+
+    process = "GoTo"
+    events = ("at_goal", "goal_in_obstacle", "platform_failure")
+
+    def start(self, params: tdlkit.behaviour.Params) -> None:
+        self.goal = params.get("goal", 0)
+
+    def step(self, obs: Observation, dt: float) -> Step:
+        import math
+
+        x, y, th = obs.odom
+        gx, gy = self.goal
+        if math.hypot(gx - x, gy - y) < 0.3:
+            return Step(events=["at_goal"], command=(0.0, 0.0))
+        turn = math.atan2(gy - y, gx - x) - th
+        turn = math.atan2(math.sin(turn), math.cos(turn))
+        return Step(command=(0.4 if abs(turn) < 0.5 else 0.0, 1.5 * turn))
+
+
+def test_a_python_behaviour_replaces_the_builtin() -> None:
+    src = "Go := Init ; GoTo((1.0, -4.0));"
+    r = run(tdlkit.parse(src), world="grasp-lab", seed=0, behaviours=[StraightGoTo], max_time=60)
+    assert r.status == "success", r.trace
+    assert [e["event"] for e in r.trace][-1] == "GoTo1.at_goal"
+    assert r.samples[-1]["driver"] in ("GoTo", "")
+
+
+class Raising(Behaviour):
+    process = "GoTo"
+    events = ("at_goal", "goal_in_obstacle", "platform_failure")
+
+    def step(self, obs: Observation, dt: float) -> Step:
+        if obs.time > 2.0:
+            raise ZeroDivisionError("boom")
+        return Step(command=(0.2, 0.0))
+
+
+class Hanging(Behaviour):
+    process = "GoTo"
+    events = ("at_goal", "goal_in_obstacle", "platform_failure")
+    step_budget = 0.2
+
+    def step(self, obs: Observation, dt: float) -> Step:
+        while obs.time > 1.5:
+            pass
+        return Step(command=(0.2, 0.0))
+
+
+@pytest.mark.parametrize(
+    ("cls", "why"), [(Raising, "ZeroDivisionError: boom"), (Hanging, "overran its step budget")]
+)
+def test_a_failing_behaviour_fails_its_instance_and_keeps_the_trace(
+    cls: type[Behaviour], why: str
+) -> None:
+    src = "Go := Init ; GoTo((0.0, 0.0));"
+    r = run(tdlkit.parse(src), world="grasp-lab", seed=0, behaviours=[cls], max_time=30)
+    assert r.status == "failure"
+    last = r.trace[-1]
+    assert last["instance"] == "GoTo1" and why in str(last.get("note"))
+    assert last["event"].startswith("GoTo1.") and last["kind"] == "uncontrollable"
+    assert r.summary["failure_event"] == last["event"]
+
+
+def test_unknown_and_malformed_worlds(tmp_path: Path) -> None:
+    with pytest.raises(WorldError, match="grasp-lab"):
+        run(PAPER, "Agent", world="no-such-world")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[world]\nname = 'x'\n\n[[wall]]\npoints = 'nope'\n")
+    with pytest.raises(WorldError) as info:
+        run(PAPER, "Agent", world=bad)
+    assert info.value.path == str(bad) and info.value.line == 5
+
+
+def test_unknown_platform() -> None:
+    with pytest.raises(RunError, match="robuter"):
+        run(PAPER, "Agent", world="grasp-lab", platform="roomba")
+
+
+def test_cli_run_and_platform_check(tmp_path: Path) -> None:
+    out = tmp_path / "r"
+    res = CliRunner().invoke(
+        main,
+        [
+            "run",
+            str(PAPER),
+            "--task",
+            "Agent",
+            "--world",
+            "grasp-lab",
+            "--seed",
+            "2",
+            "--max-time",
+            "60",
+            "--out",
+            str(out),
+        ],
+    )
+    assert res.exit_code == 0, res.output
+    assert "Agent:" in res.output and (out / "run.mcap").exists()
+    bad = CliRunner().invoke(
+        main,
+        [
+            "run",
+            str(PAPER),
+            "--task",
+            "MultiRoom",
+            "--world",
+            "aalborg-d1",
+            "--platform",
+            "labmate",
+            "--out",
+            str(tmp_path),
+        ],
+    )
+    assert bad.exit_code == 1 and "Servo" in bad.output and "Traceback" not in bad.output
+    chk = CliRunner().invoke(main, ["check", str(PAPER), "--platform", "labmate"])
+    assert chk.exit_code == 1 and "P0001" in chk.output and "Servo" in chk.output
+    ok = CliRunner().invoke(main, ["check", str(PAPER), "--platform", "robuter"])
+    assert ok.exit_code == 0, ok.output
+
+
+def test_run_trace_events_are_compile_json_names() -> None:
+    res = CliRunner().invoke(main, ["compile", str(PAPER), "--task", "MultiRoom"])
+    names = {e["name"] for e in json.loads(res.stdout)["events"]}
+    r = run(PAPER, "MultiRoom", world="aalborg-d1", platform="robuter", seed=0, max_time=60)
+    assert {e["event"] for e in r.trace if e["kind"] != "unexpected"} <= names
+    assert A.is_nonblocking(A.trim(tdlkit.load(PAPER).task("Agent").compile().automaton))
