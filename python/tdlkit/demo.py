@@ -1,88 +1,86 @@
-"""The main job (``make demo``): a supervisory-control walk-through on the engine.
+"""The main job (``make demo``): the paper's room-to-room delivery robot.
 
-A transfer line of machines and buffers (the classic Ramadge–Wonham example) is composed,
-checked, and restricted by the supremal controllable nonblocking supervisor, with the
-numbers printed as they come.
+The multi-room task of the paper's section 4.1,
+
+    Agent := Init ; (Bumper # (Plan<goal_i, door_i> :: ((GoTo(goal_i) ; Servo(door_i)) # Detect)))
+
+is parsed, checked for the Robuter, compiled into its supervisor, and run in the
+``aalborg-d1`` world (room D1-105 and its doorway to the hallway, Figures 12–13). The run's
+summary is printed and its files go to ``out/demo/``: ``summary.json``, ``trace.jsonl``,
+``run.mcap`` (open it in Foxglove) and ``figure.png`` / ``figure.pdf``.
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 
-from tdlkit import Automaton
+import tdlkit
 from tdlkit import automata as A
+from tdlkit.run import run
+
+ROOT = Path(__file__).resolve().parent.parent.parent
 
 
 def description() -> str:
     """One line for ``--help``."""
-    return "Compose a transfer line, synthesise its supervisor, and report."
-
-
-def machine(i: int) -> Automaton:
-    """Machine ``M_i``: Idle -s-> Working -f-> Idle, Working -b-> Down -r-> Idle."""
-    return Automaton.from_dict(
-        {
-            "states": 3,
-            "initial": 0,
-            "events": [
-                {"name": f"s{i}", "controllable": True},
-                {"name": f"f{i}"},
-                {"name": f"b{i}"},
-                {"name": f"r{i}", "controllable": True},
-            ],
-            "transitions": [[0, 0, 1], [1, 1, 0], [1, 2, 2], [2, 3, 0]],
-            "marked": [0],
-        }
-    )
-
-
-def buffer(i: int, capacity: int) -> Automaton:
-    """Buffer ``B_i`` between ``M_i`` and ``M_{i+1}``: ``f_i`` fills, ``s_{i+1}`` empties."""
-    transitions = [[k, 0, k + 1] for k in range(capacity)]
-    transitions += [[k + 1, 1, k] for k in range(capacity)]
-    return Automaton.from_dict(
-        {
-            "states": capacity + 1,
-            "initial": 0,
-            "events": [{"name": f"f{i}"}, {"name": f"s{i + 1}", "controllable": True}],
-            "transitions": transitions,
-            "marked": [0],
-        }
-    )
+    return "Run the paper's room-to-room delivery on the Robuter in aalborg-d1."
 
 
 def argument_parser() -> argparse.ArgumentParser:
     """The demo's options."""
     parser = argparse.ArgumentParser(prog="tdlkit-demo", description=description())
-    parser.add_argument("--machines", type=int, default=6)
-    parser.add_argument("--capacity", type=int, default=2)
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--out", default="out/demo")
+    parser.add_argument("--max-time", type=float, default=600.0)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Runs the demo and prints its report."""
     args = argument_parser().parse_args(argv)
-    n, k = args.machines, args.capacity
     t0 = time.perf_counter()
-    plant = A.product(*[machine(i) for i in range(1, n + 1)])
-    spec = A.product(*[buffer(i, k) for i in range(1, n)])
-    print(f"plant: {n} machines -> {plant.num_states} states, {plant.num_transitions} transitions")
-    print(f"spec:  {n - 1} buffers of capacity {k} -> {spec.num_states} states")
-    closed = A.product(plant, spec)
-    witness = A.controllability_violation(plant, closed)
-    if witness is not None:
-        trace, event = witness
-        shown = " ".join(trace) if trace else "(start)"
-        print(f"the buffers alone are not controllable: after {shown}, '{event}' would overflow")
-    sup = A.supcon(plant, spec)
+    program = tdlkit.load(ROOT / "examples" / "paper.tdl")
+    task = program.task("MultiRoom")
+    sup = task.compile(copies=3)
+    a = sup.automaton
     print(
-        f"supervisor: {sup.num_states} states, {sup.num_transitions} transitions, "
-        f"controllable={A.is_controllable(plant, sup)}, nonblocking={A.is_nonblocking(sup)}"
+        "task:   MultiRoom := Init ; Bumper # (Plan<goal_i, door_i> :: "
+        "((GoTo(goal_i) ; Servo(door_i)) # Detect))"
     )
-    small = A.minimize(sup)
+    print(
+        f"supervisor: {a.num_states} states, {a.num_transitions} transitions, "
+        f"{len(a.event_names)} events ({len(a.controllable_events)} controllable), "
+        f"nonblocking={A.is_nonblocking(a)}"
+    )
+    small = task.compile(copies=3, minimize=True).automaton
     print(f"minimal supervisor: {small.num_states} states")
-    print(f"done in {time.perf_counter() - t0:.2f} s")
+    result = run(
+        program,
+        "MultiRoom",
+        world="aalborg-d1",
+        platform="robuter",
+        seed=args.seed,
+        max_time=args.max_time,
+    )
+    out = result.write(args.out)
+    s = result.summary
+    print(
+        f"run:    {s['status']} after {s['sim_time']:.1f} s simulated, goal "
+        f"{'reached' if s['goal_reached'] else 'not reached'}, path {s['path_length']:.1f} m, "
+        f"{s['collisions']} collision(s), odometry error {s['final_odometry_error']:.2f} m"
+    )
+    doors = [e for e in result.trace if e["event"].endswith("door_completed")]
+    legs = [e for e in result.trace if e["event"].endswith("path_available")]
+    print(
+        f"        {len(legs)} leg(s) planned, {len(doors)} door(s) passed, {s['events']} events "
+        f"({s['unexpected']} unexpected)"
+    )
+    if s.get("failure_event"):
+        print(f"        failure from {s['failure_event']}")
+    print(f"files:  {out}/summary.json trace.jsonl run.mcap figure.png figure.pdf")
+    print(f"done in {time.perf_counter() - t0:.1f} s")
     return 0
 
 
