@@ -290,12 +290,14 @@ def test_readme_engine_example_runs() -> None:
     assert A.blocking_witness(m) == (2, ["start", "break"])
 
 
-def test_demo_runs(capsys: pytest.CaptureFixture[str]) -> None:
+def test_demo_runs(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     from tdlkit import demo
 
-    assert demo.main(["--machines", "3", "--capacity", "1"]) == 0
+    assert demo.main(["--max-time", "40", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "supervisor:" in out and "controllable=True" in out and "nonblocking=True" in out
+    assert "supervisor: 20255 states" in out and "run:" in out
+    for name in ("summary.json", "trace.jsonl", "run.mcap", "figure.png", "figure.pdf"):
+        assert (tmp_path / name).exists(), name
 
 
 def test_json_of_product_keeps_metadata() -> None:
