@@ -26,8 +26,10 @@ mod checks;
 mod model;
 mod props;
 mod report;
+mod synth;
 
 pub use report::{format_trace, Finding, Kind, Report, SpanRef};
+pub use synth::{Disablement, SynthReport, DISABLED, EMPTY, NO_SUCH_PROPERTY};
 
 use tdlkit_lang::{CompileOptions, Diagnostic, Program};
 
@@ -103,4 +105,52 @@ pub fn verify(
         states: compiled.automaton.num_states(),
         findings,
     })
+}
+
+/// Synthesises the supremal controllable nonblocking supervisor of `task` (the plant: the
+/// compiled task, determinised) under the properties named in `spec_names` (none: only
+/// nonblocking). See the `synth` module docs for how each property kind becomes a
+/// specification and how the supervisor is executed.
+///
+/// # Errors
+/// The program's or compiler's errors; `V0010` for a name that is no property of the
+/// program; `E0020` when the plant or the product exceeds [`VerifyOptions::max_states`].
+///
+/// # Complexity
+/// The subset construction of the task plus the engine's `supcon` on plant × spec.
+pub fn synth(
+    program: &Program,
+    task: Option<&str>,
+    spec_names: &[&str],
+    opts: &VerifyOptions,
+) -> Result<SynthReport, Vec<Diagnostic>> {
+    let mut specs = Vec::new();
+    let mut errors = Vec::new();
+    for name in spec_names {
+        match program.property(name) {
+            Some(p) => specs.push(p),
+            None => {
+                let names: Vec<&str> = program
+                    .properties()
+                    .iter()
+                    .map(|p| p.name.as_str())
+                    .collect();
+                errors.push(
+                    Diagnostic::error(NO_SUCH_PROPERTY, format!("no property named `{name}`"))
+                        .with_help(if names.is_empty() {
+                            "declare one in the task file: `property P = never (GoTo && Servo);`"
+                                .to_owned()
+                        } else {
+                            format!("the properties are: {}", names.join(", "))
+                        }),
+                );
+            }
+        }
+    }
+    let compiled = program.compile(task, &opts.compile_options())?;
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    let m = Model::new(program, &compiled);
+    synth::run(&m, &specs, opts)
 }

@@ -269,11 +269,15 @@ pub(crate) fn check(mt: &Matcher, p: &PropertyDef) -> Option<Finding> {
             let steps = m.path_to(s);
             let mut f = Finding::new(
                 Kind::PropertyViolation,
-                format!("property `{}` does not hold: a forbidden state is reachable", p.name),
+                format!(
+                    "property `{}` does not hold: a forbidden state is reachable",
+                    p.name
+                ),
             );
             f.trace = m.names(&steps);
             f.spans = m.spans_at(m.last_live(&steps));
-            f.notes.push(format!("the state reached is `{}`", m.describe(s)));
+            f.notes
+                .push(format!("the state reached is `{}`", m.describe(s)));
             f
         }
         PropertyKind::NeverEvent { events, order } => {
@@ -314,7 +318,10 @@ pub(crate) fn check(mt: &Matcher, p: &PropertyDef) -> Option<Finding> {
             steps.push((e, t));
             f.trace = m.names(&steps);
             f.spans = m.spans_at(spans_state);
-            f.notes.push(format!("the last event is `{ename}`, in `{}`", m.describe(s)));
+            f.notes.push(format!(
+                "the last event is `{ename}`, in `{}`",
+                m.describe(s)
+            ));
             f
         }
         PropertyKind::Response { trigger, goal } => {
@@ -410,7 +417,10 @@ pub(crate) fn check(mt: &Matcher, p: &PropertyDef) -> Option<Finding> {
             f
         }
     };
-    f.extra
-        .push((p.file, p.span, format!("property `{}` is declared here", p.name)));
+    f.extra.push((
+        p.file,
+        p.span,
+        format!("property `{}` is declared here", p.name),
+    ));
     Some(f)
 }
