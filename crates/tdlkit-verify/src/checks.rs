@@ -290,6 +290,9 @@ pub(crate) fn unreachable_success(m: &Model) -> Vec<Finding> {
             ends.into_iter().collect::<Vec<_>>().join(", ")
         )
     });
+    if let Some(init) = m.a.initial() {
+        f.spans = m.spans_at(init);
+    }
     let t = m.prog.task(&m.c.task);
     let mut has_syncrec = false;
     if let Some(t) = t {
