@@ -32,7 +32,9 @@ __all__ = [
     "product",
     "project",
     "supcon",
+    "synth_task",
     "trim",
+    "verify_task",
     "world_geometry",
 ]
 
@@ -142,6 +144,9 @@ class Runner:
         copies: int = 3,
         behaviours: dict[str, Any] | None = None,
         sample_every: int = 1,
+        world_source: str | None = None,
+        overrides: list[tuple[str, float]] = ...,
+        compiled: Compiled | None = None,
     ) -> Runner: ...
     def advance(self, until: float) -> bool: ...
     @property
@@ -153,3 +158,13 @@ class Runner:
 def world_geometry(path: str) -> str: ...
 def platforms() -> list[tuple[str, str, list[str]]]: ...
 def behaviour_requirements(process: str) -> list[str]: ...
+def verify_task(
+    program: Program,
+    task: str | None = None,
+    copies: int = 3,
+    strict: bool = False,
+    color: bool = False,
+) -> tuple[str, str, bool]: ...
+def synth_task(
+    program: Program, task: str | None, specs: list[str], copies: int = 3, color: bool = False
+) -> tuple[str, str, str, str, bool]: ...

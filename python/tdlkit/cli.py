@@ -341,5 +341,133 @@ def run(
     sys.exit(0)
 
 
+@main.command()
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("--task", default=None)
+@click.option("--copies", type=click.IntRange(1, 64), default=3)
+@click.option("--strict", is_flag=True, help="Warnings fail too.")
+@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text")
+def verify(file: str, task: str | None, copies: int, strict: bool, fmt: str) -> None:
+    """Verify a task: deadlocks, livelocks, unreachable success, blocked events, bound,
+    failure causes, properties; exit 1 on errors (with --strict, on warnings too)."""
+    from tdlkit import _core
+
+    prog = _load(file)
+    try:
+        report, text, bad = _core.verify_task(prog._inner, task, copies, strict, _color(sys.stdout))
+    except TdlError as exc:
+        _report_tdl_error(exc)
+    click.echo(report if fmt == "json" else text)
+    sys.exit(1 if bad else 0)
+
+
+@main.command()
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("--task", required=True)
+@click.option("--spec", "specs", multiple=True, help="A property of the file (repeatable).")
+@click.option("--copies", type=click.IntRange(1, 64), default=3)
+@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text")
+@click.option(
+    "-o",
+    "--output",
+    "out",
+    default=None,
+    help="Write the supervisor here (.json, or .dot for a drawing).",
+)
+def synth(
+    file: str, task: str, specs: tuple[str, ...], copies: int, fmt: str, out: str | None
+) -> None:
+    """Synthesise the supremal controllable nonblocking supervisor of a task against the
+    named properties, and report what it disables."""
+    from tdlkit import _core
+
+    prog = _load(file)
+    try:
+        report, text, sup_json, sup_dot, empty = _core.synth_task(
+            prog._inner, task, list(specs), copies, _color(sys.stdout)
+        )
+    except TdlError as exc:
+        _report_tdl_error(exc)
+    click.echo(report if fmt == "json" else text)
+    if out is not None:
+        _emit(sup_dot if out.endswith(".dot") else sup_json + "\n", out)
+    sys.exit(1 if empty else 0)
+
+
+@main.command()
+@click.argument("series", nargs=-1, required=True)
+@click.option(
+    "--runs", type=click.IntRange(1, 1_000_000), default=20, help="Runs per series and platform."
+)
+@click.option("--platform", "platforms", multiple=True, help="Only these platforms.")
+@click.option(
+    "--workers",
+    type=click.IntRange(1, 256),
+    default=None,
+    help="Local worker processes (default: one per core).",
+)
+@click.option("--scheduler", default=None, help="A Dask scheduler, tcp://HOST:PORT.")
+@click.option("--seed", type=int, default=0)
+@click.option("--preset", type=click.Choice(["paper", "improved"]), default="paper")
+@click.option("--out", default="out/experiment")
+@click.option("--resume", is_flag=True, help="Keep finished rows of --out and run the rest.")
+@click.option("--keep-runs", is_flag=True, help="Keep every run's trace.jsonl and run.mcap.")
+def experiment(
+    series: tuple[str, ...],
+    runs: int,
+    platforms: tuple[str, ...],
+    workers: int | None,
+    scheduler: str | None,
+    seed: int,
+    preset: str,
+    out: str,
+    resume: bool,
+    keep_runs: bool,
+) -> None:
+    """Run experiment campaigns (series1, series2, series3, explore, follow, march, or
+    TOML files) and report success rates with 95 % Wilson intervals."""
+    from tdlkit import experiment as X
+    from tdlkit.report import campaign_progress, print_summary
+
+    try:
+        loaded = [X.load_series(s) for s in series]
+    except TdlkitError as exc:
+        _fail(str(exc))
+    executor = None
+    client = None
+    if scheduler is not None:
+        try:
+            from distributed import Client
+        except ImportError:
+            _fail("--scheduler needs Dask: pip install 'tdlkit[dask]'", 2)
+        try:
+            client = Client(scheduler, timeout=10)  # type: ignore[no-untyped-call]
+        except OSError as exc:
+            _fail(f"cannot reach the scheduler {scheduler}: {exc}")
+        executor = client.get_executor()  # type: ignore[no-untyped-call]
+    try:
+        with campaign_progress(enabled=sys.stderr.isatty()) as on_row:
+            summary = X.run_campaign(
+                loaded,
+                runs=runs,
+                seed=seed,
+                out=out,
+                preset=preset,
+                platforms=platforms or None,
+                executor=executor,
+                workers=workers,
+                resume=resume,
+                keep_runs=keep_runs,
+                on_row=on_row,
+            )
+    except TdlkitError as exc:
+        _fail(str(exc))
+    finally:
+        if client is not None:
+            client.close()  # type: ignore[no-untyped-call]
+    print_summary(summary)
+    click.echo(f"results: {out}/results.csv, summary.json, success_rates.png, failure_causes.png")
+
+
 if __name__ == "__main__":
     main()

@@ -328,7 +328,14 @@ impl Executor {
                 failure_labels,
             });
         }
-        let env = Env::new(config.params.clone());
+        // The run's goal is also the task parameter `goal` (`GoTo_A(goal)`), unless given.
+        let mut params = config.params.clone();
+        if let Some(g) = config.goal {
+            if !params.iter().any(|(n, _)| n == "goal") {
+                params.push(("goal".into(), Value::Point(g)));
+            }
+        }
+        let env = Env::new(params);
         let drivers = vec![String::new(); agents.len()];
         Ok(Executor {
             sup: Supervisor::new(compiled),

@@ -266,6 +266,59 @@ impl Behaviour for PyBehaviour {
     }
 }
 
+/// Scales a platform's noise for experiment campaigns: `sonar_noise` and `odometry_slip`
+/// multiply the configured errors, `door_false_positive` sets the detector's rate.
+fn apply_overrides(
+    py: Python<'_>,
+    mut p: tdlkit_sim::Platform,
+    overrides: &[(String, f64)],
+) -> PyResult<tdlkit_sim::Platform> {
+    for (key, value) in overrides {
+        let v = *value;
+        if !v.is_finite() || v < 0.0 {
+            return Err(raise(
+                py,
+                "RunError",
+                format!("override {key} must be a finite number ≥ 0, got {v}"),
+                None,
+                None,
+                Some(key),
+            ));
+        }
+        match key.as_str() {
+            "sonar_noise" => {
+                if let Some(s) = p.sonar.as_mut() {
+                    s.noise *= v;
+                    s.noise_per_metre *= v;
+                }
+            }
+            "odometry_slip" => {
+                let o = &mut p.odometry;
+                o.slip *= v;
+                o.left_scale_error *= v;
+                o.right_scale_error *= v;
+                o.wheel_base_error *= v;
+            }
+            "door_false_positive" => {
+                if let Some(d) = p.door_detector.as_mut() {
+                    d.false_positive = v.min(1.0);
+                }
+            }
+            _ => {
+                return Err(raise(
+                    py,
+                    "RunError",
+                    format!("unknown override `{key}` (known: sonar_noise, odometry_slip, door_false_positive)"),
+                    None,
+                    None,
+                    Some(key),
+                ))
+            }
+        }
+    }
+    Ok(p)
+}
+
 fn world_start(world: &World, agent: &str, index: usize) -> Pose {
     if let Some(p) = world.start(agent) {
         return p;
@@ -293,7 +346,8 @@ impl PyRunner {
     #[new]
     #[pyo3(signature = (program, task, world, platform_name, *, start=None, agents=Vec::new(), seed=0,
                     dt=0.1, max_time=600.0, strict=false, goal=None, params=Vec::new(), copies=3,
-                    behaviours=None, sample_every=1))]
+                    behaviours=None, sample_every=1, world_source=None, overrides=Vec::new(),
+                    compiled=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -312,6 +366,9 @@ impl PyRunner {
         copies: u32,
         behaviours: Option<Bound<'_, PyDict>>,
         sample_every: u32,
+        world_source: Option<String>,
+        overrides: Vec<(String, f64)>,
+        compiled: Option<PyRef<'_, crate::lang::PyCompiled>>,
     ) -> PyResult<Self> {
         let prog = program.inner();
         if prog.has_errors() {
@@ -327,10 +384,26 @@ impl PyRunner {
             copies,
             ..CompileOptions::default()
         };
-        let compiled = prog
-            .compile(task.as_deref(), &opts)
-            .map_err(|d| diagnostics_error(py, &d, prog.sources()))?;
-        let world = load_world(py, world)?;
+        let compiled = match compiled {
+            // A campaign compiles once per worker and reuses the supervisor.
+            Some(c) => c.inner().clone(),
+            None => prog
+                .compile(task.as_deref(), &opts)
+                .map_err(|d| diagnostics_error(py, &d, prog.sources()))?,
+        };
+        let world = match world_source {
+            Some(src) => World::from_toml_str(&src, world).map_err(|e| {
+                raise(
+                    py,
+                    "WorldError",
+                    e.to_string(),
+                    Some(e.file()),
+                    e.line(),
+                    e.field(),
+                )
+            })?,
+            None => load_world(py, world)?,
+        };
         // The robots: the default agent first (with `start`), then every other agent the task
         // names, each on `platform_name` at its world start unless `agents` says otherwise.
         let mut wanted: Vec<AgentSpec> = Vec::new();
@@ -373,6 +446,7 @@ impl PyRunner {
             let start = start
                 .map(|(x, y, t)| Pose::new(x, y, t))
                 .unwrap_or_else(|| world_start(&world, name, i));
+            let platform = apply_overrides(py, platform, &overrides)?;
             agent_configs.push(AgentConfig {
                 name: name.clone(),
                 platform,

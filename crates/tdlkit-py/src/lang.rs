@@ -85,7 +85,7 @@ impl PyProgram {
     }
 
     /// Raises the matching error if the program has errors.
-    fn raise_for_errors(&self, py: Python<'_>) -> PyResult<()> {
+    pub(crate) fn raise_for_errors(&self, py: Python<'_>) -> PyResult<()> {
         if self.inner.has_errors() {
             let errors: Vec<Diagnostic> = self
                 .inner
@@ -177,6 +177,10 @@ pub struct PyCompiled {
 }
 
 impl PyCompiled {
+    pub(crate) fn inner(&self) -> &Compiled {
+        &self.inner
+    }
+
     fn new(inner: Compiled, map: &SourceMap) -> Self {
         let locations = inner
             .instances

@@ -11,6 +11,7 @@ use pyo3::types::{PyDict, PyList};
 
 mod exec;
 mod lang;
+mod verify;
 
 use tdlkit_automata as engine;
 use tdlkit_automata::{Automaton, Config, ErrorKind, EventId, StateId};
@@ -456,5 +457,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(deadlocks, m)?)?;
     lang::register(m)?;
     exec::register(m)?;
+    verify::register(m)?;
     Ok(())
 }

@@ -1,0 +1,72 @@
+//! Bindings of `tdl verify` and `tdl synth`: each returns `(json, rendered text, has_errors)`
+//! so Python prints or parses without re-implementing either.
+
+use pyo3::prelude::*;
+
+use tdlkit_verify::{synth, verify, VerifyOptions};
+
+use crate::lang::{diagnostics_error, PyProgram};
+
+/// `(report JSON, rendered findings, has errors)` of verifying a task.
+#[pyfunction]
+#[pyo3(signature = (program, task=None, copies=3, strict=false, color=false))]
+pub(crate) fn verify_task(
+    py: Python<'_>,
+    program: &PyProgram,
+    task: Option<String>,
+    copies: u32,
+    strict: bool,
+    color: bool,
+) -> PyResult<(String, String, bool)> {
+    let prog = program.inner();
+    program.raise_for_errors(py)?;
+    let opts = VerifyOptions {
+        copies,
+        strict,
+        ..VerifyOptions::default()
+    };
+    let report = py
+        .allow_threads(|| verify(prog, task.as_deref(), &opts))
+        .map_err(|d| diagnostics_error(py, &d, prog.sources()))?;
+    Ok((
+        report.to_json(),
+        report.render(prog.sources(), color),
+        report.has_errors(strict),
+    ))
+}
+
+/// `(report JSON, rendered report, supervisor JSON, supervisor DOT, empty)` of synthesis.
+#[pyfunction]
+#[pyo3(signature = (program, task, specs, copies=3, color=false))]
+pub(crate) fn synth_task(
+    py: Python<'_>,
+    program: &PyProgram,
+    task: Option<String>,
+    specs: Vec<String>,
+    copies: u32,
+    color: bool,
+) -> PyResult<(String, String, String, String, bool)> {
+    let prog = program.inner();
+    program.raise_for_errors(py)?;
+    let opts = VerifyOptions {
+        copies,
+        ..VerifyOptions::default()
+    };
+    let names: Vec<&str> = specs.iter().map(String::as_str).collect();
+    let report = py
+        .allow_threads(|| synth(prog, task.as_deref(), &names, &opts))
+        .map_err(|d| diagnostics_error(py, &d, prog.sources()))?;
+    Ok((
+        report.to_json(),
+        report.render(prog.sources(), color),
+        report.supervisor_json(),
+        report.supervisor_dot(),
+        report.has_errors(false),
+    ))
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(verify_task, m)?)?;
+    m.add_function(wrap_pyfunction!(synth_task, m)?)?;
+    Ok(())
+}
