@@ -130,6 +130,10 @@ fn main() {
         }
         for (name, pts) in &r.detected {
             println!("detected by {name}: {} points", pts.len());
+            if let Ok(path) = std::env::var("TDL_DUMP_DETECTED") {
+                let text: String = pts.iter().map(|(x, y)| format!("{x} {y}\n")).collect();
+                std::fs::write(path, text).expect("writes the detected points");
+            }
         }
     }
     println!("{}", serde_json::to_string_pretty(&r.summary).unwrap());

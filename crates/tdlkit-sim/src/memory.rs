@@ -110,6 +110,14 @@ impl ObstacleMemory {
         self.cells.keys().map(|&k| self.centre(k))
     }
 
+    /// Centres of the cells last seen at or after `since`, in a fixed order.
+    pub fn points_since(&self, since: f64) -> impl Iterator<Item = Vec2> + '_ {
+        self.cells
+            .iter()
+            .filter(move |(_, &t)| t >= since)
+            .map(|(&k, _)| self.centre(k))
+    }
+
     /// Centres of the occupied cells within `r` of `p`, in a fixed order.
     pub fn near(&self, p: Vec2, r: f64) -> Vec<Vec2> {
         self.near_since(p, r, f64::NEG_INFINITY)

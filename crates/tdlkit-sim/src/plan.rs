@@ -307,7 +307,9 @@ pub fn plan_path(
                 end: c + n * cfg.exit,
             });
         }
-        if w[1] != goal && legs.last().is_none_or(|l: &Leg| l.end.dist(w[1]) > 0.5) {
+        // A waypoint within a metre of where the previous leg ends (just behind a door,
+        // say) is no leg of its own: it would be "done" before it starts.
+        if w[1] != goal && legs.last().is_none_or(|l: &Leg| l.end.dist(w[1]) > 1.0) {
             legs.push(Leg {
                 goal: w[1],
                 door: None,

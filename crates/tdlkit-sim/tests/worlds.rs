@@ -100,7 +100,6 @@ fn labmate_reaches_the_grasp_goal_with_goto_and_detect() {
 }
 
 #[test]
-#[ignore = "GoTo gets stuck by the table on the first leg (potential-field tuning open)"]
 fn robuter_goes_from_d1_105_to_the_hallway() {
     // Plan<goal_i, door_i> :: ((GoTo(goal_i) ; Servo(door_i)) # Detect), legs in turn.
     let w = paper_world("aalborg-d1");

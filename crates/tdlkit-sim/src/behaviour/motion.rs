@@ -30,7 +30,7 @@ pub(crate) struct Field {
 impl Default for Field {
     fn default() -> Self {
         Field {
-            influence: 0.7,
+            influence: 0.45,
             eta: 0.02,
             use_map: true,
             speed: None,
@@ -48,7 +48,7 @@ impl Field {
         p: &Params,
         obstacles_pos: Option<usize>,
     ) -> Result<(), BehaviourError> {
-        self.influence = p.number(name, "influence", 0.7)?;
+        self.influence = p.number(name, "influence", 0.45)?;
         self.eta = p.number(name, "eta", 0.02)?;
         self.memory_time = p.number(name, "memory_time", 30.0)?;
         self.speed = p
@@ -239,6 +239,7 @@ pub struct GoTo {
     distance: f64,
     field: Field,
     progress: Progress,
+    route: Route,
     done: bool,
 }
 
@@ -261,6 +262,7 @@ impl Behaviour for GoTo {
         self.distance = p.number("GoTo", "distance", 10.0)?;
         self.target = None;
         self.progress.reset();
+        self.route.reset();
         self.done = false;
         Ok(())
     }
@@ -291,13 +293,23 @@ impl Behaviour for GoTo {
             self.done = true;
             return Step::terminal("goal_in_obstacle").with_note("an obstacle covers the goal");
         }
-        let stalled = self.progress.update(dist, dt);
+        let (aim, remaining) = match self.route.carrot(obs, target, &self.field, dt) {
+            Some((c, rest)) if dist > Route::LOOKAHEAD => (c, rest),
+            _ => (target, dist),
+        };
+        // A longer route (a new obstacle found) is not a lack of progress; progress is
+        // measured along the route.
+        if remaining > self.progress.best + 0.5 && self.progress.best.is_finite() {
+            self.progress.best = remaining;
+        }
+        let stalled = self.progress.update(remaining, dt);
         if stalled > self.stuck_time {
             self.done = true;
             return Step::terminal("goal_in_obstacle")
                 .with_note(format!("stuck: no progress for {:.0} s", self.stuck_time));
         }
-        Step::drive(self.field.command(obs, Some(target), self.heading, 0.6))
+        let slow = if aim == target { 0.6 } else { 0.01 };
+        Step::drive(self.field.command(obs, Some(aim), self.heading, slow))
     }
     fn stop(&mut self) {
         self.done = true;
@@ -449,5 +461,241 @@ impl Behaviour for Follow {
     }
     fn stop(&mut self) {
         self.done = true;
+    }
+}
+
+/// The known map's clearance on a grid, computed once per map (it does not change).
+#[derive(Clone, Debug, PartialEq)]
+struct ClearanceGrid {
+    origin: Vec2,
+    res: f64,
+    nx: usize,
+    ny: usize,
+    clear: Vec<f32>,
+}
+
+impl ClearanceGrid {
+    fn build(obs: &Observation<'_>, res: f64) -> ClearanceGrid {
+        let b = obs.map.bounds();
+        let nx = ((b.max.x - b.min.x) / res).ceil().max(1.0) as usize;
+        let ny = ((b.max.y - b.min.y) / res).ceil().max(1.0) as usize;
+        let mut g = ClearanceGrid {
+            origin: b.min,
+            res,
+            nx,
+            ny,
+            clear: vec![0.0; nx * ny],
+        };
+        for j in 0..ny {
+            for i in 0..nx {
+                let c = g.centre(i, j);
+                g.clear[j * nx + i] = obs.map.clearance(c) as f32;
+            }
+        }
+        g
+    }
+    fn centre(&self, i: usize, j: usize) -> Vec2 {
+        self.origin + Vec2::new((i as f64 + 0.5) * self.res, (j as f64 + 0.5) * self.res)
+    }
+    fn cell(&self, p: Vec2) -> Option<usize> {
+        let i = ((p.x - self.origin.x) / self.res).floor();
+        let j = ((p.y - self.origin.y) / self.res).floor();
+        if i < 0.0 || j < 0.0 || i >= self.nx as f64 || j >= self.ny as f64 {
+            None
+        } else {
+            Some(j as usize * self.nx + i as usize)
+        }
+    }
+}
+
+/// GoTo's escape from the field's local minima: a route through free space, replanned
+/// every `replan` seconds by A* on a 0.1 m grid over the known map (hard: cells closer to
+/// a known surface than the footprint radius are blocked; a margin costs more) and the
+/// obstacle memory (soft: cells within the radius of a remembered obstacle cost 40 times
+/// as much, so a sonar ghost in a doorway slows the route but cannot close it). The
+/// field then follows a carrot `lookahead` metres along the route instead of pulling
+/// straight at the goal; the repulsion still keeps the robot off what it sees.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct Route {
+    grid: Option<ClearanceGrid>,
+    path: Vec<Vec2>,
+    goal: Option<Vec2>,
+    age: f64,
+}
+
+impl Route {
+    const REPLAN: f64 = 1.0;
+    const LOOKAHEAD: f64 = 0.8;
+
+    pub fn reset(&mut self) {
+        self.path.clear();
+        self.goal = None;
+        self.age = f64::INFINITY;
+    }
+
+    /// The point to steer at and the length of the route still to go (`None`: go straight).
+    pub fn carrot(
+        &mut self,
+        obs: &Observation<'_>,
+        goal: Vec2,
+        field: &Field,
+        dt: f64,
+    ) -> Option<(Vec2, f64)> {
+        let p = obs.odom().position();
+        self.age += dt;
+        if self.goal != Some(goal) || self.age >= Self::REPLAN || self.path.is_empty() {
+            self.goal = Some(goal);
+            self.age = 0.0;
+            self.path = self.plan(obs, p, goal, field).unwrap_or_default();
+        }
+        if self.path.len() < 2 {
+            return None;
+        }
+        // The nearest route point, then `LOOKAHEAD` metres on.
+        let (k0, _) = self
+            .path
+            .iter()
+            .enumerate()
+            .map(|(k, q)| (k, q.dist(p)))
+            .fold((0, f64::INFINITY), |b, x| if x.1 < b.1 { x } else { b });
+        let mut k = k0;
+        let mut run = 0.0;
+        while k + 1 < self.path.len() && run < Self::LOOKAHEAD {
+            run += self.path[k].dist(self.path[k + 1]);
+            k += 1;
+        }
+        let mut rest = self.path[k0].dist(p);
+        for w in self.path[k0..].windows(2) {
+            rest += w[0].dist(w[1]);
+        }
+        Some((self.path[k], rest))
+    }
+
+    fn plan(
+        &mut self,
+        obs: &Observation<'_>,
+        start: Vec2,
+        goal: Vec2,
+        field: &Field,
+    ) -> Option<Vec<Vec2>> {
+        if self
+            .grid
+            .as_ref()
+            .is_none_or(|g| g.origin != obs.map.bounds().min)
+        {
+            self.grid = Some(ClearanceGrid::build(obs, 0.1));
+        }
+        let g = self.grid.as_ref().expect("built above");
+        let r = obs.platform.drive.radius;
+        let n = g.nx * g.ny;
+        let (s, t) = (g.cell(start)?, g.cell(goal)?);
+        if (g.clear[t] as f64) < r {
+            return None; // the goal is in a known obstacle: the field and the test decide
+        }
+        // Cost of entering each cell, ×10.
+        let mut cost: Vec<u32> = g
+            .clear
+            .iter()
+            .map(|&c| {
+                let c = c as f64;
+                if c < r + 0.02 {
+                    u32::MAX
+                } else if c < r + 0.35 {
+                    10 + (60.0 * (r + 0.35 - c)) as u32
+                } else {
+                    10
+                }
+            })
+            .collect();
+        let since = obs.time() - field.memory_time;
+        let reach = r + 0.1;
+        let k = (reach / g.res).ceil() as i64;
+        for q in obs.obstacles.points_since(since) {
+            let Some(c) = g.cell(q) else { continue };
+            let (ci, cj) = ((c % g.nx) as i64, (c / g.nx) as i64);
+            for dj in -k..=k {
+                for di in -k..=k {
+                    let (i, j) = (ci + di, cj + dj);
+                    if i < 0 || j < 0 || i >= g.nx as i64 || j >= g.ny as i64 {
+                        continue;
+                    }
+                    let v = j as usize * g.nx + i as usize;
+                    if cost[v] != u32::MAX && g.centre(i as usize, j as usize).dist(q) <= reach {
+                        cost[v] = cost[v].max(400);
+                    }
+                }
+            }
+        }
+        cost[s] = cost[s].min(10);
+        if cost[t] == u32::MAX {
+            cost[t] = 10;
+        }
+        let (ti, tj) = ((t % g.nx) as i64, (t / g.nx) as i64);
+        let h = |v: usize| {
+            let dx = ((v % g.nx) as i64 - ti).unsigned_abs();
+            let dy = ((v / g.nx) as i64 - tj).unsigned_abs();
+            (10 * dx.max(dy) + 4 * dx.min(dy)) as u32
+        };
+        let mut dist = vec![u32::MAX; n];
+        let mut prev = vec![u32::MAX; n];
+        let mut heap = std::collections::BinaryHeap::new();
+        dist[s] = 0;
+        heap.push(std::cmp::Reverse((h(s), 0u32, s as u32)));
+        let mut found = false;
+        while let Some(std::cmp::Reverse((_, d, u))) = heap.pop() {
+            let u = u as usize;
+            if d > dist[u] {
+                continue;
+            }
+            if u == t {
+                found = true;
+                break;
+            }
+            let (ui, uj) = ((u % g.nx) as i64, (u / g.nx) as i64);
+            for (di, dj, diag) in [
+                (1, 0, false),
+                (-1, 0, false),
+                (0, 1, false),
+                (0, -1, false),
+                (1, 1, true),
+                (1, -1, true),
+                (-1, 1, true),
+                (-1, -1, true),
+            ] {
+                let (vi, vj) = (ui + di, uj + dj);
+                if vi < 0 || vj < 0 || vi >= g.nx as i64 || vj >= g.ny as i64 {
+                    continue;
+                }
+                let v = vj as usize * g.nx + vi as usize;
+                let c = cost[v];
+                if c == u32::MAX {
+                    continue;
+                }
+                let step = if diag { c + c * 2 / 5 } else { c };
+                let nd = d.saturating_add(step);
+                if nd < dist[v] {
+                    dist[v] = nd;
+                    prev[v] = u as u32;
+                    heap.push(std::cmp::Reverse((nd.saturating_add(h(v)), nd, v as u32)));
+                }
+            }
+        }
+        if !found {
+            return None;
+        }
+        let mut cells = vec![t];
+        let mut u = t;
+        while prev[u] != u32::MAX {
+            u = prev[u] as usize;
+            cells.push(u);
+        }
+        cells.reverse();
+        let mut path: Vec<Vec2> = cells
+            .iter()
+            .map(|&c| g.centre(c % g.nx, c / g.nx))
+            .collect();
+        path[0] = start;
+        *path.last_mut().expect("non-empty") = goal;
+        Some(path)
     }
 }

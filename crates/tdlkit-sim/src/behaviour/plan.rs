@@ -12,7 +12,9 @@
 //! and restarts Plan at once. Restarted with the same goal, Plan keeps its path and:
 //!
 //! * while legs remain, *waits* until the previous leg is done (odometry within
-//!   `leg_tolerance`, default 0.6 m, of the leg's end, i.e. behind its door), then reports
+//!   `leg_tolerance`, default 0.6 m, of the leg's end; or, for a leg through a door,
+//!   odometry more than 0.3 m behind the door plane and within a metre of its posts —
+//!   Servo passes a door by sight, so the odometry may drift off the leg's end), then reports
 //!   `path_available` with the next leg — so copies of `S` run one after another, not all
 //!   at once (which would blow the copy bound and drive to every goal together);
 //! * when every leg has been handed out it fails at once with `not_accessible` (note
@@ -160,7 +162,15 @@ impl Behaviour for Plan {
         }
         if self.next > 0 {
             let prev = &legs[self.next - 1];
-            if prev.end.dist(obs.odom().position()) > self.leg_tolerance {
+            let here = obs.odom().position();
+            // Behind the door: Servo passes a door by sight, so the odometry may be off
+            // its end by more than the tolerance while the robot is through.
+            let through = prev.door.as_ref().is_some_and(|d| {
+                let n = (prev.end - d.door.centre()).normalized();
+                let rel = here - d.door.centre();
+                rel.dot(n) > 0.3 && rel.dot(n.perp()).abs() < 0.5 * d.door.width() + 1.0
+            });
+            if prev.end.dist(here) > self.leg_tolerance && !through {
                 self.waited += dt;
                 if self.waited > self.leg_timeout {
                     self.running = false;

@@ -89,7 +89,8 @@ impl Rig {
         max_time: f64,
     ) -> Option<(usize, Step)> {
         let dt = 0.1;
-        while self.sim.time() < max_time {
+        let end = self.sim.time() + max_time;
+        while self.sim.time() < end {
             let steps = self.tick(bs, dt);
             for (i, s) in steps.into_iter().enumerate() {
                 if s.events.iter().any(|e| *e != "obst") {
