@@ -147,6 +147,7 @@ class Runner:
         world_source: str | None = None,
         overrides: list[tuple[str, float]] = ...,
         compiled: Compiled | None = None,
+        supervisor: Automaton | None = None,
     ) -> Runner: ...
     def advance(self, until: float) -> bool: ...
     @property

@@ -275,6 +275,12 @@ def _floats(text: str | None, n: tuple[int, ...], what: str) -> list[float] | No
 )
 @click.option("--out", default=None, help="Output directory (default out/run).")
 @click.option("--no-figure", is_flag=True, help="Skip figure.png/pdf.")
+@click.option(
+    "--supervisor",
+    "supervisor_path",
+    default=None,
+    help="A supervisor JSON from `tdl synth -o` to run beside the task.",
+)
 def run(
     file: str,
     task: str | None,
@@ -290,6 +296,7 @@ def run(
     behaviour_specs: tuple[str, ...],
     out: str | None,
     no_figure: bool,
+    supervisor_path: str | None,
 ) -> None:
     """Run a task on a simulated robot; write summary, trace, MCAP log and figure."""
     from tdlkit.run import run as run_task
@@ -301,6 +308,14 @@ def run(
             _fail(f"--param takes name=value, got `{p}`", 2)
         parsed[name] = value
     prog = _load(file)
+    guard = None
+    if supervisor_path is not None:
+        from tdlkit.automaton import Automaton
+
+        try:
+            guard = Automaton.read_json(supervisor_path)
+        except TdlkitError as exc:
+            _fail(str(exc))
     progress_on = sys.stderr.isatty()
 
     def progress(t: float, state: str) -> None:
@@ -322,6 +337,7 @@ def run(
             copies=copies,
             behaviours=_load_behaviours(behaviour_specs),
             progress=progress,
+            supervisor=guard,
         )
     except TdlError as exc:
         _report_tdl_error(exc)

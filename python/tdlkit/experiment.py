@@ -451,7 +451,7 @@ def _read_rows(path: Path) -> list[dict[str, Any]]:
                         "collisions": int(r["collisions"]),
                     }
                 )
-            except (KeyError, ValueError):
+            except (KeyError, ValueError, TypeError):
                 continue  # a row cut short by a kill: that run is simply run again
     return rows
 
@@ -497,8 +497,15 @@ def run_campaign(
     d.mkdir(parents=True, exist_ok=True)
     csv_path = d / "results.csv"
     done = {r["run"]: r for r in _read_rows(csv_path)} if resume else {}
-    if not resume and csv_path.exists():
+    if csv_path.exists():
         csv_path.unlink()
+    if done:
+        # Rewrite the finished rows, dropping a line a kill cut short, then append to it.
+        with open(d / ".results.csv.tmp", "w", newline="", encoding="utf-8") as f:
+            w = csv.DictWriter(f, fieldnames=FIELDS)
+            w.writeheader()
+            w.writerows(sorted(done.values(), key=lambda r: int(r["run"])))
+        os.replace(d / ".results.csv.tmp", csv_path)
     todo = [
         s
         for s in specs(

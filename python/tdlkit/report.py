@@ -40,7 +40,10 @@ def campaign_progress(enabled: bool = True) -> Iterator[Callable[[dict[str, Any]
 
 def print_summary(groups: Sequence[dict[str, Any]], console: Console | None = None) -> None:
     """The per-series table: runs, success rate with its 95 % interval, causes, means."""
+    # Off a terminal (pipes, CI logs) keep the table readable instead of squeezing it.
     c = console or Console()
+    if not c.is_terminal:
+        c = Console(width=160)
     t = Table(title="tdl experiment", show_lines=False)
     for col in (
         "series",

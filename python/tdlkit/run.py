@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from tdlkit import _core
-from tdlkit.automaton import _write_text
+from tdlkit.automaton import Automaton, _write_text
 from tdlkit.behaviour import Behaviour, adapters
 from tdlkit.errors import TdlkitIOError, WorldError
 from tdlkit.lang import Program, load
@@ -177,6 +177,7 @@ def run(
     sample_every: int = 1,
     progress: Callable[[float, str], None] | None = None,
     progress_every: float = 5.0,
+    supervisor: Automaton | None = None,
 ) -> Run:
     """Runs ``task`` of a TDL file (or program) in ``world`` on ``platform``.
 
@@ -185,6 +186,9 @@ def run(
         WorldError: the world is unknown or malformed.
         RunError: the run cannot start (unknown platform, a behaviour the platform cannot
             carry — ``Servo`` needs the Robuter's door detector).
+
+    ``supervisor`` (e.g. from ``tdl synth -o``) runs beside the task: a controllable event
+    is issued only when it enables it.
 
     ``progress(sim_time, state)`` is called every ``progress_every`` simulated seconds.
     """
@@ -208,6 +212,7 @@ def run(
         copies=copies,
         behaviours=adapters(behaviours) if behaviours else None,
         sample_every=sample_every,
+        supervisor=supervisor._inner if supervisor is not None else None,
     )
     step = max(dt, progress_every) if progress is not None else max_time
     t = 0.0

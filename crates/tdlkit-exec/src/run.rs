@@ -356,6 +356,14 @@ impl Executor {
         })
     }
 
+    /// Runs a synthesised supervisor beside the task (see [`Supervisor::set_guard`]).
+    ///
+    /// # Errors
+    /// As [`Supervisor::set_guard`].
+    pub fn set_guard(&mut self, guard: tdlkit_automata::Automaton) -> Result<(), StartError> {
+        self.sup.set_guard(guard).map_err(StartError)
+    }
+
     /// The supervisor.
     pub fn supervisor(&self) -> &Supervisor {
         &self.sup
@@ -478,7 +486,7 @@ impl Executor {
             let Some((e, target)) = self.sup.next_own_move() else {
                 return;
             };
-            self.sup.take(target);
+            self.sup.take(e, target);
             if !e.is_epsilon() {
                 let owner = self.sup.owner(e);
                 self.record(e, Kind::Controllable, owner, None);

@@ -35,6 +35,16 @@ pub struct Supervisor {
     /// For each event: its priority rank when several controllable events are enabled.
     rank: Vec<(u32, u32)>,
     instance_index: FxHashMap<String, u32>,
+    /// A synthesised supervisor run beside the task (`tdl run --supervisor`): its state, and
+    /// for each task event its id in the guard's alphabet.
+    guard: Option<Guard>,
+}
+
+#[derive(Debug)]
+struct Guard {
+    automaton: Automaton,
+    state: StateId,
+    map: Vec<Option<EventId>>,
 }
 
 impl Supervisor {
@@ -91,6 +101,71 @@ impl Supervisor {
             owner,
             rank,
             instance_index,
+            guard: None,
+        }
+    }
+
+    /// Runs `guard` (a deterministic supervisor over the task's event names, e.g. from
+    /// `tdl synth`) beside the task: a controllable event is issued only if the guard
+    /// enables it, and every event moves the guard too.
+    ///
+    /// # Errors
+    /// The guard is empty, nondeterministic, or uses events the task does not have.
+    pub fn set_guard(&mut self, guard: Automaton) -> Result<(), String> {
+        let Some(init) = guard.initial() else {
+            return Err("the supervisor is empty".into());
+        };
+        if !guard.is_deterministic() {
+            return Err("the supervisor must be deterministic".into());
+        }
+        let task = self.compiled.automaton.alphabet();
+        if let Some((_, e)) = guard
+            .alphabet()
+            .iter()
+            .find(|(_, e)| task.id(&e.name).is_none())
+        {
+            return Err(format!(
+                "the supervisor's event `{}` is not an event of the task",
+                e.name
+            ));
+        }
+        let map = task
+            .iter()
+            .map(|(_, e)| guard.alphabet().id(&e.name))
+            .collect();
+        self.guard = Some(Guard {
+            automaton: guard,
+            state: init,
+            map,
+        });
+        Ok(())
+    }
+
+    fn guard_allows(&self, e: EventId) -> bool {
+        match &self.guard {
+            None => true,
+            Some(g) => match g.map[e.index()] {
+                None => true,
+                Some(ge) => !g.automaton.successors(g.state, ge).is_empty(),
+            },
+        }
+    }
+
+    /// Moves the guard by `e`; false if the guard did not enable it (an uncontrollable
+    /// event a controllable guard should never meet).
+    fn advance_guard(&mut self, e: EventId) -> bool {
+        let Some(g) = &mut self.guard else {
+            return true;
+        };
+        let Some(ge) = g.map[e.index()] else {
+            return true;
+        };
+        match g.automaton.successors(g.state, ge).first() {
+            Some(edge) => {
+                g.state = edge.target;
+                true
+            }
+            None => false,
         }
     }
 
@@ -171,6 +246,7 @@ impl Supervisor {
         match self.enabled(e) {
             Some(t) => {
                 self.state = t;
+                self.advance_guard(e);
                 Ok(t)
             }
             None => Err(Refusal::NotEnabled(e)),
@@ -198,14 +274,17 @@ impl Supervisor {
             return Some((edge.event, edge.target));
         }
         row.iter()
-            .filter(|e| a.alphabet().is_controllable(e.event))
+            .filter(|e| a.alphabet().is_controllable(e.event) && self.guard_allows(e.event))
             .min_by_key(|e| (self.rank[e.event.index()], e.target))
             .map(|e| (e.event, e.target))
     }
 
     /// Moves to `target` by `e` (a move returned by [`Supervisor::next_own_move`]).
-    pub(crate) fn take(&mut self, target: StateId) {
+    pub(crate) fn take(&mut self, event: EventId, target: StateId) {
         self.state = target;
+        if !event.is_epsilon() {
+            self.advance_guard(event);
+        }
     }
 
     /// The instances live in the current state with their local state index.

@@ -347,7 +347,7 @@ impl PyRunner {
     #[pyo3(signature = (program, task, world, platform_name, *, start=None, agents=Vec::new(), seed=0,
                     dt=0.1, max_time=600.0, strict=false, goal=None, params=Vec::new(), copies=3,
                     behaviours=None, sample_every=1, world_source=None, overrides=Vec::new(),
-                    compiled=None))]
+                    compiled=None, supervisor=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -369,6 +369,7 @@ impl PyRunner {
         world_source: Option<String>,
         overrides: Vec<(String, f64)>,
         compiled: Option<PyRef<'_, crate::lang::PyCompiled>>,
+        supervisor: Option<PyRef<'_, crate::PyAutomaton>>,
     ) -> PyResult<Self> {
         let prog = program.inner();
         if prog.has_errors() {
@@ -500,6 +501,11 @@ impl PyRunner {
         };
         let exec = Executor::new(prog, compiled, world, config, &mut factory)
             .map_err(|e| raise(py, "RunError", e.0, None, None, None))?;
+        let mut exec = exec;
+        if let Some(sup) = supervisor {
+            exec.set_guard(sup.inner().clone())
+                .map_err(|e| raise(py, "RunError", e.0, None, None, Some("supervisor")))?;
+        }
         Ok(PyRunner {
             exec: Mutex::new(Some(exec)),
             goal,

@@ -63,6 +63,10 @@ impl PyAutomaton {
     pub(crate) fn wrap(inner: Automaton) -> Self {
         PyAutomaton { inner }
     }
+
+    pub(crate) fn inner(&self) -> &Automaton {
+        &self.inner
+    }
 }
 
 fn state_list(states: Vec<StateId>) -> Vec<u32> {

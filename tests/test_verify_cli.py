@@ -1,0 +1,93 @@
+"""`tdl verify` and `tdl synth` on real files, and a synthesised supervisor executed by
+`tdl run --supervisor`."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from click.testing import CliRunner
+
+import tdlkit
+from tdlkit import automata as A
+from tdlkit.cli import main
+from tdlkit.run import run
+
+ROOT = Path(__file__).resolve().parent.parent
+PAPER = ROOT / "examples" / "paper.tdl"
+
+
+def invoke(*args: str) -> tuple[int, str]:
+    r = CliRunner().invoke(main, list(args))
+    assert "Traceback" not in r.output, r.output
+    return r.exit_code, r.output
+
+
+def test_the_paper_task_verifies_with_its_known_warnings() -> None:
+    code, out = invoke("verify", str(PAPER), "--task", "Agent", "--format", "json")
+    assert code == 0
+    report = json.loads(out)
+    assert report["task"] == "Agent" and report["states"] > 10
+    kinds = {f["kind"] for f in report["findings"]}
+    assert "blocked-uncontrollable" in kinds and "deadlock" not in kinds
+    race = next(f for f in report["findings"] if f["kind"] == "blocked-uncontrollable")
+    assert race["trace"][0] == "Init1.start" and race["spans"][0]["file"] == str(PAPER)
+    strict, _ = invoke("verify", str(PAPER), "--task", "Agent", "--strict")
+    assert strict == 1, "--strict makes the warnings fail"
+
+
+def test_a_seeded_deadlock_fails_with_a_replayable_trace() -> None:
+    f = ROOT / "tests" / "verify" / "deadlock.tdl"
+    code, out = invoke("verify", str(f), "--format", "json")
+    assert code == 1
+    report = json.loads(out)
+    dead = next(x for x in report["findings"] if x["kind"] == "deadlock")
+    names = set(tdlkit.load(f).task().compile().automaton.event_names)
+    assert set(dead["trace"]) <= names
+    code, text = invoke("verify", str(f))
+    assert code == 1 and "error[V0001]" in text and f"{f}:" in text
+
+
+def test_synth_orders_the_starts_and_run_obeys_it(tmp_path: Path) -> None:
+    src = (
+        "T := Init ; (GoTo((0.0, -3.0)) # Detect);\n"
+        "property DetectFirst = never (GoTo.moving && Detect.idle);\n"
+    )
+    f = tmp_path / "order.tdl"
+    f.write_text(src)
+    out = tmp_path / "sup.json"
+    code, text = invoke("synth", str(f), "--task", "T", "--spec", "DetectFirst", "-o", str(out))
+    assert code == 0, text
+    assert "GoTo1.start" in text, "the supervisor disables GoTo's start until Detect runs"
+    sup = tdlkit.Automaton.read_json(out)
+    plant = A.determinize(tdlkit.load(f).task("T").compile().automaton)
+    assert A.is_controllable(plant, sup) and A.is_nonblocking(sup)
+    free = run(f, "T", world="grasp-lab", seed=0, max_time=30)
+    guarded = run(f, "T", world="grasp-lab", seed=0, max_time=30, supervisor=sup)
+
+    def starts(r: object) -> list[str]:
+        return [e["event"] for e in r.trace if e["event"].endswith(".start")]  # type: ignore[attr-defined]
+
+    assert starts(free)[1:] == ["GoTo1.start", "Detect1.start"], "default: instance order"
+    assert starts(guarded)[1:] == ["Detect1.start", "GoTo1.start"], "the supervisor's order"
+    code, text = invoke(
+        "run",
+        str(f),
+        "--task",
+        "T",
+        "--world",
+        "grasp-lab",
+        "--max-time",
+        "20",
+        "--supervisor",
+        str(out),
+        "--out",
+        str(tmp_path / "r"),
+        "--no-figure",
+    )
+    assert code == 0, text
+
+
+def test_synth_of_an_unknown_property_is_an_error(tmp_path: Path) -> None:
+    code, out = invoke("synth", str(PAPER), "--task", "Agent", "--spec", "Nope")
+    assert code == 1 and "Nope" in out
