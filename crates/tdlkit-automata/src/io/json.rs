@@ -587,7 +587,10 @@ mod tests {
             }
             other => panic!("{other:?}"),
         }
-        assert!(e.to_string().starts_with("line 2, column 13: invalid json"), "{e}");
+        assert!(
+            e.to_string().starts_with("line 2, column 13: invalid json"),
+            "{e}"
+        );
         assert!(from_json("").is_err());
         assert!(from_json("[]").is_err());
         assert!(from_json(&"[".repeat(100_000)).is_err());
