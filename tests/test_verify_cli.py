@@ -91,3 +91,29 @@ def test_synth_orders_the_starts_and_run_obeys_it(tmp_path: Path) -> None:
 def test_synth_of_an_unknown_property_is_an_error(tmp_path: Path) -> None:
     code, out = invoke("synth", str(PAPER), "--task", "Agent", "--spec", "Nope")
     assert code == 1 and "Nope" in out
+
+
+def test_synth_agrees_with_faudes_supcon() -> None:
+    import faudes_bridge as fb
+    from tdlkit import _core
+
+    prog = tdlkit.load(ROOT / "examples" / "properties.tdl")
+    for task, specs in [
+        ("Room", ["GoToBeforeDetect"]),
+        ("Room", ["BumperFirst", "GoToBeforeDetect"]),
+        ("Room", ["NoRestartAfterCollision"]),
+    ]:
+        _r, _t, sup_json, _d, _e, plant_json, spec_json = _core.synth_task(prog._inner, task, specs)
+        sup = tdlkit.Automaton.from_json(sup_json)
+        plant, spec = (tdlkit.Automaton.from_json(x) for x in (plant_json, spec_json))
+        # libFAUDES wants the specification over the plant's whole alphabet.
+        missing = [
+            (e["name"], e["controllable"])
+            for e in plant.events
+            if e["name"] not in set(spec.event_names)
+        ]
+        spec_full = A.inverse_project(spec, missing)
+        theirs = fb.supcon(fb.to_faudes(plant.to_dict()), fb.to_faudes(spec_full.to_dict()))
+        ours = fb.to_faudes(sup.to_dict())
+        assert fb.marked_equal(ours, theirs), (task, specs)
+        assert fb.generated_equal(ours, theirs), (task, specs)

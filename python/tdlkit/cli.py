@@ -399,7 +399,7 @@ def synth(
 
     prog = _load(file)
     try:
-        report, text, sup_json, sup_dot, empty = _core.synth_task(
+        report, text, sup_json, sup_dot, empty, _plant, _spec = _core.synth_task(
             prog._inner, task, list(specs), copies, _color(sys.stdout)
         )
     except TdlError as exc:

@@ -35,7 +35,8 @@ pub(crate) fn verify_task(
     ))
 }
 
-/// `(report JSON, rendered report, supervisor JSON, supervisor DOT, empty)` of synthesis.
+/// `(report JSON, rendered report, supervisor JSON, supervisor DOT, empty, plant JSON,
+/// spec JSON)` of synthesis (plant and spec let tests compare with libFAUDES).
 #[pyfunction]
 #[pyo3(signature = (program, task, specs, copies=3, color=false))]
 pub(crate) fn synth_task(
@@ -45,7 +46,7 @@ pub(crate) fn synth_task(
     specs: Vec<String>,
     copies: u32,
     color: bool,
-) -> PyResult<(String, String, String, String, bool)> {
+) -> PyResult<(String, String, String, String, bool, String, String)> {
     let prog = program.inner();
     program.raise_for_errors(py)?;
     let opts = VerifyOptions {
@@ -62,6 +63,8 @@ pub(crate) fn synth_task(
         report.supervisor_json(),
         report.supervisor_dot(),
         report.has_errors(false),
+        tdlkit_automata::io::to_json(report.plant()),
+        tdlkit_automata::io::to_json(report.spec()),
     ))
 }
 

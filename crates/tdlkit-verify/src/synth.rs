@@ -87,12 +87,19 @@ pub struct SynthReport {
     supervisor: Automaton,
     #[serde(skip)]
     plant: Automaton,
+    #[serde(skip)]
+    spec: Automaton,
 }
 
 impl SynthReport {
     /// The supervisor (trim, deterministic, over the task's alphabet).
     pub fn supervisor(&self) -> &Automaton {
         &self.supervisor
+    }
+
+    /// The specification it was computed against (the product of the properties' observers).
+    pub fn spec(&self) -> &Automaton {
+        &self.spec
     }
 
     /// The plant it was computed for (the determinised task).
@@ -491,6 +498,7 @@ pub(crate) fn run(
         disabled,
         supervisor: sup,
         plant: plant.d,
+        spec,
     })
 }
 
