@@ -138,6 +138,30 @@ pub(crate) fn sonar_scan(
     let (sin_hw, cos_hw) = cfg.half_width.sin_cos();
     let cos_crit = cfg.critical_angle.cos();
     let (ps, pc) = pose.theta.sin_cos();
+    // Cull once per scan the segments no cone can reach: farther from the robot's centre
+    // than the maximum range plus the transducers' offset. Such a segment would fail the
+    // range test below before any random draw, so the readings are the same bit for bit.
+    const CAP: usize = 128;
+    let centre = pose.position();
+    let offset = cfg
+        .transducers
+        .iter()
+        .map(|t| t.pose.position().norm())
+        .fold(0.0, f64::max);
+    let reach = cfg.max_range + offset + 1e-9;
+    let mut near = [(Vec2::ZERO, Vec2::ZERO); CAP];
+    let mut n_near = 0;
+    let mut overflow = false;
+    for seg in scene.segs() {
+        if seg.distance(centre) <= reach {
+            if n_near == CAP {
+                overflow = true;
+                break;
+            }
+            near[n_near] = (seg.a, seg.b);
+            n_near += 1;
+        }
+    }
     for (k, t) in cfg.transducers.iter().enumerate() {
         let o = pose.to_world(t.pose.position());
         // sin/cos of −(pose.θ + transducer θ) by the angle-sum rule, the transducer's own
@@ -153,16 +177,16 @@ pub(crate) fn sonar_scan(
         };
         let mut best = f64::INFINITY;
         let limit = cfg.max_range;
-        for seg in scene.segs() {
-            let p0 = local(seg.a);
-            let p1 = local(seg.b);
+        let seg_echo = |a: Vec2, b: Vec2, best: &mut f64, rng: &mut Pcg32| {
+            let p0 = local(a);
+            let p1 = local(b);
             // Wedge half-planes: below the upper edge, above the lower edge.
             let u0 = p0.x * sin_hw - p0.y * cos_hw;
             let u1 = p1.x * sin_hw - p1.y * cos_hw;
             let l0 = p0.x * sin_hw + p0.y * cos_hw;
             let l1 = p1.x * sin_hw + p1.y * cos_hw;
             if (u0 < 0.0 && u1 < 0.0) || (l0 < 0.0 && l1 < 0.0) {
-                continue;
+                return;
             }
             let (mut t0, mut t1) = (0.0f64, 1.0f64);
             for (f0, f1) in [(u0, u1), (l0, l1)] {
@@ -173,19 +197,19 @@ pub(crate) fn sonar_scan(
                 }
             }
             if t0 > t1 {
-                continue;
+                return;
             }
             let d = p1 - p0;
             let len2 = d.norm2();
             if len2 <= 0.0 {
-                continue;
+                return;
             }
             let foot = -p0.dot(d) / len2;
             let tc = foot.clamp(t0, t1);
             let q = p0 + d * tc;
             let dist = q.norm();
-            if dist >= best || dist > limit {
-                continue;
+            if dist >= *best || dist > limit {
+                return;
             }
             // Specular surface: the echo comes back only near normal incidence; an end of
             // the segment (a corner or an edge) reflects diffusely.
@@ -194,10 +218,19 @@ pub(crate) fn sonar_scan(
             if !normal_incidence && !at_corner && dist > 0.0 {
                 let cos_inc = (q.cross(d)).abs() / (dist * len2.sqrt());
                 if cos_inc < cos_crit && rng.chance(cfg.specular_miss) {
-                    continue;
+                    return;
                 }
             }
-            best = dist;
+            *best = dist;
+        };
+        if overflow {
+            for g in scene.segs() {
+                seg_echo(g.a, g.b, &mut best, rng);
+            }
+        } else {
+            for &(a, b) in &near[..n_near] {
+                seg_echo(a, b, &mut best, rng);
+            }
         }
         for circ in scene.circles() {
             let cc = local(circ.c.c);
