@@ -400,6 +400,9 @@ fn explore_in<const W: usize, I: Interner<W>>(
         }
         global.push(g);
     }
+    // Dense `(state, local event) → edge index` tables for small deterministic partners, so
+    // a synchronised lookup is one load instead of a binary search over the row.
+    let dense: Vec<Option<Vec<u32>>> = components.iter().map(|c| dense_table(c)).collect();
 
     let mut keys: Vec<u64> = Vec::with_capacity(w * 1024);
     // Mixed-radix strides: a tuple's index in the full tuple space (wrapping when the space
@@ -504,7 +507,11 @@ fn explore_in<const W: usize, I: Interner<W>>(
                 let g = global[i][e.event.index()];
                 let parts = &participants[g.index()];
                 // The run of this component's edges under the same event.
-                let run_end = idx + my_edges[idx..].partition_point(|x| x.event == e.event);
+                // Runs are short (one edge when deterministic): scan rather than search.
+                let mut run_end = idx + 1;
+                while run_end < my_edges.len() && my_edges[run_end].event == e.event {
+                    run_end += 1;
+                }
                 if parts.len() == 1 {
                     for x in &my_edges[idx..run_end] {
                         next = key;
@@ -519,8 +526,19 @@ fn explore_in<const W: usize, I: Interner<W>>(
                     let mut blocked = false;
                     for &j in &parts[1..] {
                         let j = j as usize;
-                        let lid = EventId(local[g.index() * k + j]);
-                        let t = components[j].successors(StateId(cur[j]), lid);
+                        let lid = local[g.index() * k + j];
+                        let t = match &dense[j] {
+                            Some(table) => {
+                                let ne_j = components[j].alphabet().len();
+                                let slot = table[cur[j] as usize * ne_j + lid as usize];
+                                if slot == u32::MAX {
+                                    &[][..]
+                                } else {
+                                    &components[j].edges[slot as usize..slot as usize + 1]
+                                }
+                            }
+                            None => components[j].successors(StateId(cur[j]), EventId(lid)),
+                        };
                         if t.is_empty() {
                             blocked = true;
                             break;
@@ -583,6 +601,23 @@ fn explore_in<const W: usize, I: Interner<W>>(
         layout,
         keys,
     })
+}
+
+/// The dense lookup table of a deterministic component with at most 2²² (state, event)
+/// pairs: the index of the edge taken, or `u32::MAX`.
+fn dense_table(c: &Automaton) -> Option<Vec<u32>> {
+    let (n, ne) = (c.num_states(), c.alphabet().len());
+    if n.saturating_mul(ne) > 1 << 22 || !c.is_deterministic() {
+        return None;
+    }
+    let mut table = vec![u32::MAX; n * ne];
+    for s in 0..n {
+        let start = c.offsets[s] as usize;
+        for (k, e) in c.edges(StateId(s as u32)).iter().enumerate() {
+            table[s * ne + e.event.index()] = (start + k) as u32;
+        }
+    }
+    Some(table)
 }
 
 fn default_flags(components: &[&Automaton], cur: &[u32]) -> u8 {
