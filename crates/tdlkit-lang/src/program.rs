@@ -464,21 +464,23 @@ impl Program {
         for ti in 0..self.tasks.len() {
             if !self.tasks[ti].declared_params {
                 let mut free = Vec::new();
-                let mut w = Walker {
-                    prog: self,
-                    file: self.tasks[ti].file,
-                    diags: &mut Vec::new(),
-                    uses: Vec::new(),
-                    declared: None,
-                    free_seen: HashSet::new(),
-                };
-                w.walk(
-                    &self.tasks[ti].body.clone(),
-                    &mut Vec::new(),
-                    &mut free,
-                    &mut HashSet::new(),
-                    false,
-                );
+                {
+                    let mut w = Walker {
+                        prog: self,
+                        file: self.tasks[ti].file,
+                        diags: &mut Vec::new(),
+                        uses: Vec::new(),
+                        declared: None,
+                        free_seen: HashSet::new(),
+                    };
+                    w.walk(
+                        &self.tasks[ti].body,
+                        &mut Vec::new(),
+                        &mut free,
+                        &mut HashSet::new(),
+                        false,
+                    );
+                }
                 self.tasks[ti].params = free;
             }
         }
@@ -486,7 +488,7 @@ impl Program {
         let mut used_processes: HashSet<usize> = HashSet::new();
         let mut edges: Vec<Vec<(usize, Span)>> = vec![Vec::new(); self.tasks.len()];
         for (ti, out_edges) in edges.iter_mut().enumerate() {
-            let t = self.tasks[ti].clone();
+            let t = &self.tasks[ti];
             let declared = t
                 .declared_params
                 .then(|| (t.name.clone(), t.params.clone()));
