@@ -371,7 +371,15 @@ def main(argv: list[str] | None = None) -> int:
         )
         info = {"load average (1, 5, 15 min), start of run": load_start, **machine_info()}
         text = document(rows, command.strip(), info, args.quick)
-        Path(args.write).write_text(text, encoding="utf-8")
+        out = Path(args.write)
+        # Sections written by the other bench scripts (`<!-- name -->` … `<!-- /name -->`)
+        # follow this table; they are kept as they are.
+        if out.exists():
+            old = out.read_text(encoding="utf-8")
+            cut = old.find("\n<!-- ")
+            if cut >= 0:
+                text = text.rstrip("\n") + "\n" + old[cut:]
+        out.write_text(text, encoding="utf-8")
         print(f"wrote {args.write}")
     return 0
 
