@@ -238,3 +238,28 @@ def test_run_trace_events_are_compile_json_names() -> None:
     r = run(PAPER, "MultiRoom", world="aalborg-d1", platform="robuter", seed=0, max_time=60)
     assert {e["event"] for e in r.trace if e["kind"] != "unexpected"} <= names
     assert A.is_nonblocking(A.trim(tdlkit.load(PAPER).task("Agent").compile().automaton))
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_follow_me_b_follows_a_to_the_goal(seed: int) -> None:
+    # `Follow_B(agent_A)`: the paper names the leader `agent_A`; B must find A and keep
+    # behind it until A's GoTo ends the disabling composition.
+    campaigns = ROOT / "examples" / "campaigns.tdl"
+    r = run(
+        campaigns, "FollowMe", world="grasp-lab", platform="labmate", seed=seed, goal=(0.0, -2.0)
+    )
+    events = [e["event"] for e in r.trace]
+    assert "Follow1.start" in events
+    assert "Follow1.leader_lost" not in events
+    assert r.status == "success" and r.summary["goal_reached"]
+    a = [s for s in r.samples if s["agent"] == "A"]
+    b = [s for s in r.samples if s["agent"] == "B"]
+    moved = sum(
+        ((q["pose"][0] - p["pose"][0]) ** 2 + (q["pose"][1] - p["pose"][1]) ** 2) ** 0.5
+        for p, q in zip(b, b[1:], strict=False)
+    )
+    assert moved > 1.0
+    gap = (
+        (a[-1]["pose"][0] - b[-1]["pose"][0]) ** 2 + (a[-1]["pose"][1] - b[-1]["pose"][1]) ** 2
+    ) ** 0.5
+    assert gap < 3.0

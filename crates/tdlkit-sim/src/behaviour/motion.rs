@@ -376,7 +376,8 @@ impl Behaviour for Explore {
     }
 }
 
-/// `Follow(leader)`: keeps `distance` (default 1.0 m) behind the agent `leader`, avoiding
+/// `Follow(leader)`: keeps `distance` (default 1.0 m) behind the agent `leader` (`A` or, as
+/// the paper writes it, `agent_A`), avoiding
 /// obstacles by the same field. `leader_stopped` when the leader has stood still for
 /// `stop_time` (default 3 s) and the follower is in place; `leader_lost` when the leader is
 /// not reported, or farther than `max_range` (default 10 m), for `lost_time` (default 2 s).
@@ -402,7 +403,8 @@ impl Behaviour for Follow {
     }
     fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
         self.leader = match p.get("leader", 0) {
-            Some(Value::Text(t)) => t.clone(),
+            // The paper writes the leader as `agent_A` (`Follow_B(agent_A)`): the agent `A`.
+            Some(Value::Text(t)) => t.strip_prefix("agent_").unwrap_or(t).to_owned(),
             other => {
                 return Err(BehaviourError::bad_parameter(
                     "Follow",
