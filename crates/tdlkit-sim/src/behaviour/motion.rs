@@ -523,6 +523,28 @@ pub(crate) struct Route {
     path: Vec<Vec2>,
     goal: Option<Vec2>,
     age: f64,
+    /// The footprint radius `base` was computed for, and the static cost of entering each
+    /// cell (×10) for it: it depends on the map and the radius only, so it is computed once.
+    base_radius: f64,
+    base: Vec<u32>,
+    scratch: Scratch,
+}
+
+/// Buffers of the search, kept between plans (a plan a second would otherwise allocate and
+/// fault in three grid-sized arrays). They carry no state from one plan to the next, so
+/// they take no part in comparisons.
+#[derive(Clone, Debug, Default)]
+struct Scratch {
+    cost: Vec<u32>,
+    dist: Vec<u32>,
+    prev: Vec<u32>,
+    heap: std::collections::BinaryHeap<std::cmp::Reverse<(u32, u32, u32)>>,
+}
+
+impl PartialEq for Scratch {
+    fn eq(&self, _: &Scratch) -> bool {
+        true
+    }
 }
 
 impl Route {
@@ -586,6 +608,7 @@ impl Route {
             .is_none_or(|g| g.origin != obs.map.bounds().min)
         {
             self.grid = Some(ClearanceGrid::build(obs, 0.1));
+            self.base.clear();
         }
         let g = self.grid.as_ref().expect("built above");
         let r = obs.platform.drive.radius;
@@ -594,21 +617,32 @@ impl Route {
         if (g.clear[t] as f64) < r {
             return None; // the goal is in a known obstacle: the field and the test decide
         }
+        if self.base.len() != n || self.base_radius != r {
+            self.base_radius = r;
+            self.base = g
+                .clear
+                .iter()
+                .map(|&c| {
+                    let c = c as f64;
+                    if c < r + 0.02 {
+                        u32::MAX
+                    } else if c < r + 0.35 {
+                        10 + (60.0 * (r + 0.35 - c)) as u32
+                    } else {
+                        10
+                    }
+                })
+                .collect();
+        }
         // Cost of entering each cell, ×10.
-        let mut cost: Vec<u32> = g
-            .clear
-            .iter()
-            .map(|&c| {
-                let c = c as f64;
-                if c < r + 0.02 {
-                    u32::MAX
-                } else if c < r + 0.35 {
-                    10 + (60.0 * (r + 0.35 - c)) as u32
-                } else {
-                    10
-                }
-            })
-            .collect();
+        let Scratch {
+            cost,
+            dist,
+            prev,
+            heap,
+        } = &mut self.scratch;
+        cost.clear();
+        cost.extend_from_slice(&self.base);
         let since = obs.time() - field.memory_time;
         let reach = r + 0.1;
         let k = (reach / g.res).ceil() as i64;
@@ -622,8 +656,9 @@ impl Route {
                         continue;
                     }
                     let v = j as usize * g.nx + i as usize;
-                    if cost[v] != u32::MAX && g.centre(i as usize, j as usize).dist(q) <= reach {
-                        cost[v] = cost[v].max(400);
+                    // Cells already at the memory's cost (points cluster) skip the distance.
+                    if cost[v] < 400 && g.centre(i as usize, j as usize).dist(q) <= reach {
+                        cost[v] = 400;
                     }
                 }
             }
@@ -638,9 +673,11 @@ impl Route {
             let dy = ((v / g.nx) as i64 - tj).unsigned_abs();
             (10 * dx.max(dy) + 4 * dx.min(dy)) as u32
         };
-        let mut dist = vec![u32::MAX; n];
-        let mut prev = vec![u32::MAX; n];
-        let mut heap = std::collections::BinaryHeap::new();
+        dist.clear();
+        dist.resize(n, u32::MAX);
+        prev.clear();
+        prev.resize(n, u32::MAX);
+        heap.clear();
         dist[s] = 0;
         heap.push(std::cmp::Reverse((h(s), 0u32, s as u32)));
         let mut found = false;
