@@ -157,3 +157,36 @@ def test_cli_experiment_reports_and_refuses_bad_input(tmp_path: Path) -> None:
     assert "series1" in res.output and "95 % CI" in res.output
     bad = CliRunner().invoke(main, ["experiment", "nope", "--out", str(tmp_path)])
     assert bad.exit_code == 1 and "Traceback" not in bad.output and "series1" in bad.output
+
+
+def test_series_and_preset_params_reach_the_behaviours(tmp_path: Path) -> None:
+    src = (ROOT / "experiments" / "explore.toml").read_text()
+    src = src.replace(
+        'task_file = "../examples/campaigns.tdl"',
+        f'task_file = "{ROOT / "examples" / "campaigns.tdl"}"',
+    )
+    src = src.replace(
+        '[presets.improved]\ntask = "Wander"',
+        '[presets.improved]\ntask = "Wander"\nparams = { "Explore.distance" = 2 }',
+    )
+    f = tmp_path / "short.toml"
+    f.write_text(src)
+    s = X.load_series(f)
+    assert s.preset("improved").params == (("Explore.distance", "2"),)
+    assert s.preset("paper").params == ()
+    for preset in ("paper", "improved"):
+        X.run_campaign(
+            [s.preset(preset)],
+            runs=3,
+            seed=2,
+            out=tmp_path / preset,
+            platforms=["labmate"],
+            workers=1,
+        )
+    far = [float(r["path_length"]) for r in rows(tmp_path / "paper" / "results.csv")]
+    near = [float(r["path_length"]) for r in rows(tmp_path / "improved" / "results.csv")]
+    assert all(p < 3.0 for p in near) and max(far) > 4.0
+    bad = f.read_text().replace('"Explore.distance" = 2', '"Explore.distance" = [1, 2]')
+    f.write_text(bad)
+    with pytest.raises(X.ExperimentError, match=r"presets\.improved\.params"):
+        X.load_series(f).preset("improved")

@@ -3,6 +3,7 @@ watchdog, platform capabilities and bad input."""
 
 from __future__ import annotations
 
+import itertools
 import json
 from pathlib import Path
 
@@ -256,10 +257,38 @@ def test_follow_me_b_follows_a_to_the_goal(seed: int) -> None:
     b = [s for s in r.samples if s["agent"] == "B"]
     moved = sum(
         ((q["pose"][0] - p["pose"][0]) ** 2 + (q["pose"][1] - p["pose"][1]) ** 2) ** 0.5
-        for p, q in zip(b, b[1:], strict=False)
+        for p, q in itertools.pairwise(b)
     )
     assert moved > 1.0
     gap = (
         (a[-1]["pose"][0] - b[-1]["pose"][0]) ** 2 + (a[-1]["pose"][1] - b[-1]["pose"][1]) ** 2
     ) ** 0.5
     assert gap < 3.0
+
+
+def test_behaviour_options_are_run_parameters() -> None:
+    # `--param Explore.distance=2` is the named option `distance` of every Explore.
+    campaigns = ROOT / "examples" / "campaigns.tdl"
+    default = run(campaigns, "Wander", world="grasp-lab", platform="labmate", seed=4)
+    short = run(
+        campaigns,
+        "Wander",
+        world="grasp-lab",
+        platform="labmate",
+        seed=4,
+        params={"Explore.distance": "2"},
+    )
+    assert default.summary["path_length"] > 4.0
+    assert 1.5 < short.summary["path_length"] < 3.0
+    assert any(e["event"] == "Explore1.area_explored" for e in short.trace)
+    bad = run(
+        campaigns,
+        "Wander",
+        world="grasp-lab",
+        platform="labmate",
+        seed=4,
+        params={"Explore.distance": "far"},
+    )
+    assert bad.status == "failure"
+    notes = [str(e.get("note") or "") for e in bad.trace]
+    assert any("distance" in n and "expected a number" in n for n in notes), notes

@@ -78,9 +78,12 @@ class Series:
     presets: dict[str, dict[str, Any]]
     success: str
     source: str = ""
+    #: Run parameters (``--param``), e.g. behaviour options ``{"Servo.gate": "3.0"}``.
+    params: tuple[tuple[str, str], ...] = ()
 
     def preset(self, name: str) -> Series:
-        """The series with a preset's overrides applied (``task``, ``task_file``, ``noise``)."""
+        """The series with a preset's overrides applied (``task``, ``task_file``, ``noise``,
+        ``params``)."""
         if name not in self.presets:
             raise ExperimentError(
                 f"{self.source}: no preset `{name}` (presets: "
@@ -94,14 +97,27 @@ class Series:
                 for k, v in p.get("noise", {}).items()
             }
         )
+        params = dict(self.params)
+        params.update(_params(p.get("params", {}), f"presets.{name}.params", self.source))
         return Series(
             **{
                 **asdict(self),
                 "task": p.get("task", self.task),
                 "task_file": p.get("task_file", self.task_file),
                 "noise": noise,
+                "params": tuple(sorted(params.items())),
             }
         )
+
+
+def _params(v: Any, where: str, source: str) -> dict[str, str]:
+    if not isinstance(v, dict) or not all(
+        isinstance(x, int | float | str) and not isinstance(x, bool) for x in v.values()
+    ):
+        raise ExperimentError(
+            f"{source}: {where} must be a table of numbers or strings", path=source, field=where
+        )
+    return {str(k): str(x) for k, x in v.items()}
 
 
 def _pair(v: Any, where: str, source: str) -> tuple[float, float]:
@@ -178,6 +194,7 @@ def load_series(name_or_path: str | os.PathLike[str]) -> Series:
             presets=presets,
             success=str(s.get("success", "status")),
             source=src,
+            params=tuple(sorted(_params(s.get("params", {}), "series.params", src).items())),
         )
     except KeyError as exc:
         raise ExperimentError(
@@ -332,6 +349,7 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
         world_source=_world_source(wfile, d, goal),
         overrides=d.overrides,
         compiled=compiled._inner,
+        params=list(s.params),
     )
     runner.advance(s.max_time + 1.0)
     raw = json.loads(runner.finish())

@@ -64,7 +64,7 @@ pub struct RunConfig {
     pub agents: Vec<AgentConfig>,
     /// Own moves allowed in one tick before the supervisor yields (a controllable cycle).
     pub max_moves_per_tick: u32,
-    /// Record a sample every this many ticks (0: none).
+    /// Record a sample every this many ticks (0: no samples and no supervisor log).
     pub sample_every: u32,
 }
 
@@ -435,6 +435,16 @@ impl Executor {
                 params.push(Some("goal"), Value::Point(g));
             }
         }
+        // Behaviour options: the run parameter `Process.option` (`--param Servo.gate=3`) is
+        // the named parameter `option` of every instance of `Process`.
+        for (name, value) in &self.config.params {
+            if let Some(opt) = name
+                .strip_prefix(inst.process.as_str())
+                .and_then(|rest| rest.strip_prefix('.'))
+            {
+                params.push(Some(opt), value.clone());
+            }
+        }
         let slot = &mut self.slots[i as usize];
         let started = slot
             .behaviour
@@ -741,6 +751,10 @@ impl Executor {
     }
 
     fn log_tick(&mut self) {
+        if self.config.sample_every == 0 {
+            // No samples, no supervisor log: a campaign run keeps only its trace and summary.
+            return;
+        }
         let events = std::mem::take(&mut self.tick_events);
         let state = self.sup.state();
         self.sup_log
