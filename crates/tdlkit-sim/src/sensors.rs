@@ -113,15 +113,67 @@ impl Scene<'_> {
             .map(|c| c.c.c.dist(p) - c.c.r)
             .fold(s, f64::min)
     }
+}
 
-    pub fn occupied(&self, p: Vec2, tol: f64) -> bool {
-        self.circles().any(|c| c.c.c.dist(p) <= c.c.r + tol)
-            || self.layers.iter().any(|g| {
-                g.polys
-                    .iter()
-                    .any(|(poly, _)| crate::geom::point_in_polygon(p, poly))
-            })
-            || self.segs().any(|s| s.distance(p) <= tol)
+/// The part of a [`Scene`] within `reach` of a point: what a sensor that looks no farther
+/// can meet. A surface beyond `reach` could only give a ray hit farther than `reach` or a
+/// containment within `reach − tol`, so a sensor whose tests stay inside `reach` gets the
+/// same answers from the culled scene, bit for bit, at a fraction of the cost.
+pub(crate) struct NearScene<'a> {
+    segs: Vec<&'a GSeg>,
+    circles: Vec<&'a GCircle>,
+    polys: Vec<&'a Vec<Vec2>>,
+}
+
+impl<'a> Scene<'a> {
+    pub fn near(&self, o: Vec2, reach: f64) -> NearScene<'a> {
+        let layers = self.layers;
+        let skip = self.skip;
+        NearScene {
+            segs: layers
+                .iter()
+                .flat_map(|g| g.segs.iter())
+                .filter(|s| s.distance(o) <= reach)
+                .collect(),
+            circles: layers
+                .iter()
+                .flat_map(|g| g.circles.iter())
+                .filter(|c| Some(c.owner) != skip && c.c.c.dist(o) - c.c.r <= reach)
+                .collect(),
+            polys: layers
+                .iter()
+                .flat_map(|g| g.polys.iter())
+                .map(|(p, _)| p)
+                .collect(),
+        }
+    }
+}
+
+impl NearScene<'_> {
+    /// As [`Scene::ray`] without a skipped owner.
+    fn ray(&self, o: Vec2, d: Vec2) -> f64 {
+        let mut best = f64::INFINITY;
+        for s in &self.segs {
+            if let Some(t) = ray_segment(o, d, &s.segment()) {
+                best = best.min(t);
+            }
+        }
+        for c in &self.circles {
+            if let Some(t) = ray_circle(o, d, &c.c) {
+                best = best.min(t);
+            }
+        }
+        best
+    }
+
+    /// As [`Scene::occupied`].
+    fn occupied(&self, p: Vec2, tol: f64) -> bool {
+        self.circles.iter().any(|c| c.c.c.dist(p) <= c.c.r + tol)
+            || self
+                .polys
+                .iter()
+                .any(|poly| crate::geom::point_in_polygon(p, poly))
+            || self.segs.iter().any(|s| s.distance(p) <= tol)
     }
 }
 
@@ -301,6 +353,10 @@ pub(crate) fn stereo_frame(
         .floor()
         .max(0.0) as i32;
     let half_cols = (cfg.max_range * tan / cfg.cell).ceil() as i32;
+    // Every cell centre lies within max_range / cos(half_fov) of the camera, and its tests
+    // look at most `cell` beyond it.
+    let reach = (cfg.max_range + cfg.cell) / cfg.half_fov.cos().max(1e-3) + cfg.cell;
+    let scene = scene.near(o, reach);
     for i in 0..rows {
         let x = cfg.min_range + (i as f64 + 0.5) * cfg.cell;
         for j in -half_cols..=half_cols {
@@ -312,7 +368,7 @@ pub(crate) fn stereo_frame(
             let w = pose.to_world(local);
             let dist = local.norm();
             let dir = (w - o) * (1.0 / dist);
-            let first = scene.ray(o, dir, None);
+            let first = scene.ray(o, dir);
             let occupied = scene.occupied(w, cfg.cell / 2.0);
             let report = if occupied {
                 first >= dist - cfg.depth - cfg.cell && !rng.chance(cfg.miss)
