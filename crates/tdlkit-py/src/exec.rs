@@ -538,11 +538,23 @@ impl PyRunner {
     }
 
     /// Ends the run; returns it as JSON (`summary`, `trace`, `samples`, `detected`,
-    /// `supervisor`, `goal`).
-    fn finish(&self, py: Python<'_>) -> PyResult<String> {
+    /// `supervisor`, `goal`). With `full=False` (a campaign row needs no more) the trace
+    /// keeps only the entries of the event that ended the run, and `samples`, `detected`
+    /// and `supervisor` are empty: a long run's JSON is then a few hundred bytes.
+    #[pyo3(signature = (full=true))]
+    fn finish(&self, py: Python<'_>, full: bool) -> PyResult<String> {
         let exec = self.exec.lock().unwrap_or_else(|e| e.into_inner()).take();
         let exec = exec.ok_or_else(|| PyValueError::new_err("the run is finished"))?;
-        let result = py.allow_threads(move || exec.finish());
+        let mut result = py.allow_threads(move || exec.finish());
+        if !full {
+            let last = result.summary.failure_event.clone();
+            result
+                .trace
+                .retain(|e| last.as_ref().is_some_and(|l| *l == e.event));
+            result.samples.clear();
+            result.detected.clear();
+            result.supervisor.clear();
+        }
         let mut out =
             serde_json::to_value(&result).map_err(|e| PyValueError::new_err(e.to_string()))?;
         out["goal"] = serde_json::json!(self.goal.map(|g| (g.x, g.y)));
