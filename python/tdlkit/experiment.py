@@ -509,8 +509,12 @@ def run_campaign(
     resume: bool = False,
     keep_runs: bool = False,
     on_row: Callable[[dict[str, Any], int, int], None] | None = None,
+    plots: bool = True,
 ) -> list[dict[str, Any]]:
-    """Runs a campaign; returns the per-group summary (also in ``summary.json``)."""
+    """Runs a campaign; returns the per-group summary (also in ``summary.json``).
+
+    ``plots=False`` skips the figures (benchmarks, or a caller that draws its own).
+    """
     d = Path(out)
     d.mkdir(parents=True, exist_ok=True)
     csv_path = d / "results.csv"
@@ -565,7 +569,8 @@ def run_campaign(
         json.dumps({"seed": seed, "preset": preset, "runs": len(rows), "groups": summary}, indent=2)
         + "\n",
     )
-    figures(series, summary, rows, d)
+    if plots:
+        figures(series, summary, rows, d)
     return summary
 
 

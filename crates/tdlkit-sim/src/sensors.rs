@@ -115,10 +115,10 @@ impl Scene<'_> {
     }
 }
 
-/// The part of a [`Scene`] within `reach` of a point: what a sensor that looks no farther
-/// can meet. A surface beyond `reach` could only give a ray hit farther than `reach` or a
-/// containment within `reach − tol`, so a sensor whose tests stay inside `reach` gets the
-/// same answers from the culled scene, bit for bit, at a fraction of the cost.
+/// The part of a [`Scene`] a sensor with a bounded view can meet (see
+/// [`Scene::near_wedge`]). A surface left out could only give a ray hit farther than the
+/// sensor looks, or a containment test it never makes, so the sensor gets the same answers
+/// from the culled scene, bit for bit, at a fraction of the cost.
 pub(crate) struct NearScene<'a> {
     segs: Vec<&'a GSeg>,
     circles: Vec<&'a GCircle>,
@@ -126,24 +126,66 @@ pub(crate) struct NearScene<'a> {
 }
 
 impl<'a> Scene<'a> {
-    pub fn near(&self, o: Vec2, reach: f64) -> NearScene<'a> {
+    /// The part of the scene that can come within `margin` of the wedge seen from `o`
+    /// along heading `theta`: `0 ≤ x ≤ reach`, `|y| ≤ x·tan(half)` in the viewer's frame.
+    /// A shape is left out only when one of the wedge's four sides (pushed out by
+    /// `margin`) has all of it outside, so nothing that can matter is lost.
+    pub fn near_wedge(
+        &self,
+        o: Vec2,
+        theta: f64,
+        half: f64,
+        reach: f64,
+        margin: f64,
+    ) -> NearScene<'a> {
+        let (st, ct) = theta.sin_cos();
+        let (sh, ch) = half.sin_cos();
+        let local = |p: Vec2| {
+            let q = p - o;
+            Vec2::new(ct * q.x + st * q.y, -st * q.x + ct * q.y)
+        };
+        // Signed distances outside each side (positive: outside).
+        let sides = |p: Vec2| {
+            [
+                -p.x,
+                p.x - reach,
+                -p.x * sh + p.y * ch,
+                -p.x * sh - p.y * ch,
+            ]
+        };
+        let separated = |pts: &mut dyn Iterator<Item = Vec2>, m: f64| {
+            let mut all_out = [true; 4];
+            for p in pts {
+                let d = sides(local(p));
+                for k in 0..4 {
+                    all_out[k] &= d[k] > m;
+                }
+                if !all_out.iter().any(|&b| b) {
+                    return false;
+                }
+            }
+            all_out.iter().any(|&b| b)
+        };
         let layers = self.layers;
         let skip = self.skip;
         NearScene {
             segs: layers
                 .iter()
                 .flat_map(|g| g.segs.iter())
-                .filter(|s| s.distance(o) <= reach)
+                .filter(|s| !separated(&mut [s.a, s.b].into_iter(), margin))
                 .collect(),
             circles: layers
                 .iter()
                 .flat_map(|g| g.circles.iter())
-                .filter(|c| Some(c.owner) != skip && c.c.c.dist(o) - c.c.r <= reach)
+                .filter(|c| {
+                    Some(c.owner) != skip && !separated(&mut std::iter::once(c.c.c), margin + c.c.r)
+                })
                 .collect(),
             polys: layers
                 .iter()
                 .flat_map(|g| g.polys.iter())
                 .map(|(p, _)| p)
+                .filter(|p| !separated(&mut p.iter().copied(), margin))
                 .collect(),
         }
     }
@@ -356,7 +398,7 @@ pub(crate) fn stereo_frame(
     // Every cell centre lies within max_range / cos(half_fov) of the camera, and its tests
     // look at most `cell` beyond it.
     let reach = (cfg.max_range + cfg.cell) / cfg.half_fov.cos().max(1e-3) + cfg.cell;
-    let scene = scene.near(o, reach);
+    let scene = scene.near_wedge(o, pose.theta, cfg.half_fov, reach, cfg.cell);
     for i in 0..rows {
         let x = cfg.min_range + (i as f64 + 0.5) * cfg.cell;
         for j in -half_cols..=half_cols {
@@ -458,4 +500,93 @@ pub(crate) fn landmark_frame(
         });
     }
     out
+}
+
+#[cfg(test)]
+mod culling_tests {
+    use super::*;
+    use crate::world::World;
+
+    /// The stereo loop against the whole scene, as it was before the wedge culling.
+    fn stereo_unculled(
+        scene: &Scene<'_>,
+        pose: &Pose,
+        cfg: &StereoConfig,
+        rng: &mut Pcg32,
+    ) -> Vec<GroundCell> {
+        let occupied = |p: Vec2, tol: f64| {
+            scene.circles().any(|c| c.c.c.dist(p) <= c.c.r + tol)
+                || scene.layers.iter().any(|g| {
+                    g.polys
+                        .iter()
+                        .any(|(poly, _)| crate::geom::point_in_polygon(p, poly))
+                })
+                || scene.segs().any(|s| s.distance(p) <= tol)
+        };
+        let mut out = Vec::new();
+        let tan = cfg.half_fov.tan();
+        let o = pose.position();
+        let rows = ((cfg.max_range - cfg.min_range) / cfg.cell)
+            .floor()
+            .max(0.0) as i32;
+        let half_cols = (cfg.max_range * tan / cfg.cell).ceil() as i32;
+        for i in 0..rows {
+            let x = cfg.min_range + (i as f64 + 0.5) * cfg.cell;
+            for j in -half_cols..=half_cols {
+                let y = j as f64 * cfg.cell;
+                if y.abs() > x * tan {
+                    continue;
+                }
+                let local = Vec2::new(x, y);
+                let w = pose.to_world(local);
+                let dist = local.norm();
+                let first = scene.ray(o, (w - o) * (1.0 / dist), None);
+                let report = if occupied(w, cfg.cell / 2.0) {
+                    first >= dist - cfg.depth - cfg.cell && !rng.chance(cfg.miss)
+                } else {
+                    first >= dist && rng.chance(cfg.false_alarm)
+                };
+                if report {
+                    out.push(GroundCell { local });
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_culled_stereo_frame_is_the_unculled_one() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../worlds");
+        let mut cfg = crate::platform::platform("labmate")
+            .unwrap()
+            .stereo
+            .unwrap();
+        // Often-reporting cells make every branch count.
+        cfg.false_alarm = 0.2;
+        let mut draw = Pcg32::new(7, 1);
+        let mut cells = 0;
+        for file in ["grasp-lab.toml", "aalborg-d1.toml"] {
+            let world = World::load(root.join(file)).unwrap();
+            let empty = Geometry::default();
+            let scene = Scene {
+                layers: [&world.fixed, &empty],
+                skip: None,
+            };
+            let b = world.known_map().bounds();
+            for k in 0..400 {
+                let pose = Pose::new(
+                    b.min.x + draw.uniform() * (b.max.x - b.min.x),
+                    b.min.y + draw.uniform() * (b.max.y - b.min.y),
+                    draw.uniform() * 6.3 - 3.15,
+                );
+                let (mut r1, mut r2) = (Pcg32::new(k, 3), Pcg32::new(k, 3));
+                let culled = stereo_frame(&scene, &pose, &cfg, &mut r1);
+                let reference = stereo_unculled(&scene, &pose, &cfg, &mut r2);
+                assert_eq!(culled, reference, "{file}, pose {pose:?}");
+                assert_eq!(r1.uniform(), r2.uniform(), "same draws");
+                cells += reference.len();
+            }
+        }
+        assert!(cells > 1000, "the poses see something: {cells}");
+    }
 }
