@@ -146,6 +146,9 @@ def test_occupied_goals_never_count_as_success(tmp_path: Path) -> None:
     assert all(r["goal_occupied"] == "True" for r in rs)
     assert all(r["status"] != "success" for r in rs)
     assert all(r["failure_cause"] for r in rs)
+    (g,) = json.loads((tmp_path / "o" / "summary.json").read_text())["groups"]
+    assert g["goal_occupied_runs"] == 4 and g["feasible_runs"] == 0
+    assert g["successes"] == 0 and g["goal_occupied_successes"] == 0
 
 
 def test_cli_experiment_reports_and_refuses_bad_input(tmp_path: Path) -> None:

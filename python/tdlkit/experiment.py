@@ -428,6 +428,9 @@ def summarise(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
                 causes[r["failure_cause"] or r["status"]] = (
                     causes.get(r["failure_cause"] or r["status"], 0) + 1
                 )
+        # The runs that could succeed at all: an occupied goal is a failure by design.
+        feasible = [r for r in rs if not r["goal_occupied"]]
+        kf = sum(1 for r in feasible if r["status"] == "success")
         out.append(
             {
                 "series": series,
@@ -437,6 +440,9 @@ def summarise(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
                 "successes": k,
                 "success_rate": k / n if n else 0.0,
                 "ci95": [lo, hi],
+                "feasible_runs": len(feasible),
+                "feasible_success_rate": kf / len(feasible) if feasible else 0.0,
+                "feasible_ci95": list(wilson(kf, len(feasible))),
                 "goal_occupied_runs": sum(1 for r in rs if r["goal_occupied"]),
                 "goal_occupied_successes": sum(
                     1 for r in rs if r["goal_occupied"] and r["status"] == "success"

@@ -39,7 +39,8 @@ def campaign_progress(enabled: bool = True) -> Iterator[Callable[[dict[str, Any]
 
 
 def print_summary(groups: Sequence[dict[str, Any]], console: Console | None = None) -> None:
-    """The per-series table: runs, success rate with its 95 % interval, causes, means."""
+    """The per-series table: runs, success rate with its 95 % interval, the rate among
+    runs that could succeed (goal not occupied) where some could not, causes, means."""
     # Off a terminal (pipes, CI logs) keep the table readable instead of squeezing it.
     c = console or Console()
     if not c.is_terminal:
@@ -52,11 +53,12 @@ def print_summary(groups: Sequence[dict[str, Any]], console: Console | None = No
         "runs",
         "success",
         "95 % CI",
+        "feasible",
         "failure causes",
         "mean time [s]",
         "mean path [m]",
     ):
-        t.add_column(col, justify="right" if col in ("runs", "success") else "left")
+        t.add_column(col, justify="right" if col in ("runs", "success", "feasible") else "left")
     for g in groups:
         lo, hi = g["ci95"]
         causes = ", ".join(f"{k} {v}" for k, v in list(g["failure_causes"].items())[:4])
@@ -67,6 +69,10 @@ def print_summary(groups: Sequence[dict[str, Any]], console: Console | None = No
             str(g["runs"]),
             f"{g['success_rate']:.0%}",
             f"[{lo:.0%}, {hi:.0%}]",
+            # Success among the runs whose goal was not occupied (all runs of most series).
+            "-"
+            if g["feasible_runs"] == g["runs"]
+            else f"{g['feasible_success_rate']:.0%} of {g['feasible_runs']}",
             causes or "-",
             f"{g['mean_sim_time']:.1f}",
             f"{g['mean_path_length']:.1f}",
