@@ -1,8 +1,6 @@
-//! Smoke timings for the benchmarks of the issue (the targets are for release builds:
-//! compile the multi-room task with `--copies 3` ≤ 50 ms, check a 1 MB file ≤ 100 ms).
-//! The asserts here are loose so debug builds pass; the times are printed.
-
-use std::time::Instant;
+//! The inputs of the front end's benchmarks (`bench/bench_pipeline.py`), checked for what
+//! they produce: the multi-room task with `--copies 3`, and a 1 MB file. Their times are
+//! measured there, not asserted here.
 
 use tdlkit_lang::{CompileOptions, Program};
 
@@ -10,21 +8,17 @@ const MULTI_ROOM: &str =
     "MultiRoom := Init ; Bumper # (Plan<goal_i, door_i> :: ((GoTo(goal_i) ; Servo(door_i)) # Detect));";
 
 #[test]
-fn multi_room_compiles_quickly() {
+fn the_multi_room_task_compiles_to_its_three_copy_supervisor() {
     let p = Program::from_source(MULTI_ROOM, "multi.tdl");
-    let t = Instant::now();
     let c = p.compile(None, &CompileOptions::default()).unwrap();
-    let dt = t.elapsed();
-    println!(
-        "multi-room, 3 copies: {} states, {} transitions in {dt:?}",
-        c.automaton.num_states(),
-        c.automaton.num_transitions()
-    );
-    assert!(dt.as_secs_f64() < 5.0);
+    // The size bench_pipeline.py reports for the same task.
+    assert_eq!(c.automaton.num_states(), 20_255);
+    let copies: std::collections::BTreeSet<_> = c.instances.iter().filter_map(|i| i.copy).collect();
+    assert_eq!(copies.into_iter().collect::<Vec<_>>(), vec![1, 2, 3]);
 }
 
 #[test]
-fn a_megabyte_checks_quickly() {
+fn a_megabyte_of_tasks_checks_clean() {
     let mut src = String::new();
     let mut i = 0;
     while src.len() < 1_000_000 {
@@ -38,14 +32,7 @@ fn a_megabyte_checks_quickly() {
         }
         i += 1;
     }
-    let t = Instant::now();
     let p = Program::from_source(&src, "big.tdl");
-    let dt = t.elapsed();
-    println!(
-        "checked {} bytes, {} tasks in {dt:?}",
-        src.len(),
-        p.tasks().len()
-    );
     assert!(!p.has_errors());
-    assert!(dt.as_secs_f64() < 10.0);
+    assert_eq!(p.tasks().len(), i as usize);
 }
