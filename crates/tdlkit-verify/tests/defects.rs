@@ -3,7 +3,6 @@
 //! synthesis agrees with the engine's `supcon` on independently built plant and spec.
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use tdlkit_automata::{
     determinize, is_controllable, is_nonblocking, language_equal, supcon, Alphabet,
@@ -236,18 +235,19 @@ fn paper_tasks_are_verified() {
 }
 
 #[test]
-fn multiroom_with_three_copies_is_fast() {
+fn multiroom_with_three_copies_is_verified_on_its_whole_supervisor() {
+    // The case bench_pipeline.py times (target 1 s); here, what it finds.
     let p = load("examples/paper.tdl");
     let opts = VerifyOptions {
         copies: 3,
         ..VerifyOptions::default()
     };
-    let t0 = Instant::now();
     let r = verify(&p, Some("MultiRoom"), &opts).unwrap();
-    let dt = t0.elapsed();
-    eprintln!("MultiRoom copies=3: {} states in {dt:?}", r.states);
-    // The release target is 1 s; the bound here leaves room for debug builds and load.
-    assert!(dt.as_secs_f64() < 10.0, "{dt:?}");
+    assert_eq!(r.states, 20_255);
+    assert!(
+        r.of_kind(Kind::Bound).count() > 0,
+        "the bound of 3 copies is reached"
+    );
 }
 
 // ---- synthesis ---------------------------------------------------------------------------
