@@ -78,7 +78,10 @@ def main(argv: list[str] | None = None) -> int:
         f"({s['unexpected']} unexpected)"
     )
     if s.get("failure_event"):
-        print(f"        failure from {s['failure_event']}")
+        # In a successful delivery the last failure is Plan's "no more legs", which ends
+        # the `::` recursion; it is the task's failure only when the task failed.
+        what = "failure from" if s["status"] != "success" else "recursion ended by"
+        print(f"        {what} {s['failure_event']}")
     print(f"files:  {out}/summary.json trace.jsonl run.mcap figure.png figure.pdf")
     print(f"done in {time.perf_counter() - t0:.1f} s")
     return 0
