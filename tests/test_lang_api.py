@@ -31,6 +31,7 @@ def test_parse_lists_tasks_and_the_prelude() -> None:
         "Track",
         "Explore",
         "Follow",
+        "Wait",
     ):
         assert behaviour in names
 

@@ -440,3 +440,49 @@ fn follow_keeps_behind_the_leader_until_it_stops() {
     assert!(gap < 1.8, "{gap}");
     assert_eq!(sim.robot(b).collisions(), 0);
 }
+
+#[test]
+fn wait_reports_done_after_its_duration_and_never_drives() {
+    let mut rig = Rig::new(world("one_obstacle"), "labmate", 13);
+    let mut bs = vec![started("Wait", Params::positional([Value::Number(2.5)]))];
+    let start = rig.sim.robot(rig.id).true_pose();
+    let mut seen = Vec::new();
+    while rig.sim.time() < 5.0 {
+        let steps = rig.tick(&mut bs, 0.1);
+        assert!(steps[0].command.is_none(), "Wait issues no command");
+        if !steps[0].events.is_empty() {
+            seen.push((rig.sim.time(), steps[0].events.clone()));
+        }
+    }
+    // Reported once, in the tick that reaches 2.5 s (stepped at 2.4 s, time 2.5 after).
+    assert_eq!(seen.len(), 1, "{seen:?}");
+    assert_eq!(seen[0].1, ["done"]);
+    assert!((seen[0].0 - 2.5).abs() < 1e-6, "{seen:?}");
+    assert_eq!(
+        rig.sim.robot(rig.id).true_pose(),
+        start,
+        "the robot stood still"
+    );
+    // The named form and the default; no capability needed; bad durations refuse to start.
+    let mut b = builtin("Wait").unwrap();
+    assert!(b.requirements().is_empty());
+    b.start(&Params::new().with("duration", Value::Number(0.0)))
+        .unwrap();
+    let mut rig = Rig::new(world("one_obstacle"), "labmate", 13);
+    let mut bs = vec![b];
+    assert_eq!(rig.tick(&mut bs, 0.1)[0].events, ["done"]);
+    let mut bs = vec![started("Wait", Params::new())];
+    let (_, s) = rig.run_until_terminal(&mut bs, 5.0).unwrap();
+    assert_eq!(s.events, ["done"]);
+    assert!((rig.sim.time() - 1.1).abs() < 1e-6, "default 1 s");
+    for bad in [
+        Value::Number(-1.0),
+        Value::Number(f64::NAN),
+        Value::Text("x".into()),
+    ] {
+        assert!(builtin("Wait")
+            .unwrap()
+            .start(&Params::positional([bad]))
+            .is_err());
+    }
+}

@@ -40,7 +40,7 @@ mod vision;
 pub use motion::{Explore, Follow, GoTo};
 pub use plan::Plan;
 pub use servo::Servo;
-pub use simple::{Bumper, Detect, Init};
+pub use simple::{Bumper, Detect, Init, Wait};
 pub use vision::{Localize, LookFor, Track};
 
 /// What a behaviour sees in one tick. Nothing here is ground truth: poses are odometry,
@@ -364,9 +364,9 @@ impl fmt::Display for BehaviourError {
 impl std::error::Error for BehaviourError {}
 
 /// Names accepted by [`builtin`].
-pub const BUILTIN_NAMES: [&str; 12] = [
+pub const BUILTIN_NAMES: [&str; 13] = [
     "Init", "Bumper", "GoTo", "Detect", "Servo", "Plan", "Localize", "LookFor", "Locate", "Track",
-    "Explore", "Follow",
+    "Explore", "Follow", "Wait",
 ];
 
 /// A fresh built-in behaviour for the process `name`.
@@ -393,6 +393,7 @@ pub fn builtin(name: &str) -> Result<Box<dyn Behaviour>, BehaviourError> {
         "Track" => Box::new(Track::default()),
         "Explore" => Box::new(Explore::default()),
         "Follow" => Box::new(Follow::default()),
+        "Wait" => Box::new(Wait::default()),
         _ => {
             return Err(BehaviourError {
                 kind: BehaviourErrorKind::Unknown(name.to_string()),

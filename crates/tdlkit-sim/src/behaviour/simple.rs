@@ -1,4 +1,4 @@
-//! Init, Bumper and Detect.
+//! Init, Bumper, Detect and Wait.
 
 use super::{Behaviour, BehaviourError, Observation, Params, Step, Value};
 use crate::geom::Vec2;
@@ -221,6 +221,67 @@ impl Behaviour for Detect {
             obstacles: local.iter().map(|&p| pose.to_world(p)).collect(),
             ..Step::default()
         }
+    }
+    fn stop(&mut self) {
+        self.running = false;
+    }
+}
+
+/// `Wait(duration)`: reports `done` once `duration` simulated seconds (default 1, the
+/// first positional or the named parameter) have passed since its start. Needs no
+/// capability, issues no motion command, returns nothing. A duration that is not a finite
+/// number ≥ 0 refuses to start (the executor then fails the instance with `wait_failed`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Wait {
+    elapsed: f64,
+    duration: f64,
+    running: bool,
+}
+
+impl Behaviour for Wait {
+    fn name(&self) -> &'static str {
+        "Wait"
+    }
+    fn events(&self) -> &'static [&'static str] {
+        &["done", "wait_failed"]
+    }
+    fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
+        let d = match p.get("duration", 0) {
+            None => 1.0,
+            Some(Value::Number(x)) => *x,
+            Some(v) => {
+                return Err(BehaviourError::bad_parameter(
+                    "Wait",
+                    "duration",
+                    format!("expected a number, got {v}"),
+                ))
+            }
+        };
+        if !(d.is_finite() && d >= 0.0) {
+            return Err(BehaviourError::bad_parameter(
+                "Wait",
+                "duration",
+                format!("expected a finite number ≥ 0, got {d}"),
+            ));
+        }
+        self.duration = d;
+        self.elapsed = 0.0;
+        self.running = true;
+        Ok(())
+    }
+    fn step(&mut self, _obs: &Observation<'_>, dt: f64) -> Step {
+        if !self.running {
+            return Step::default();
+        }
+        self.elapsed += dt;
+        if self.elapsed + 1e-9 >= self.duration {
+            self.running = false;
+            return Step {
+                events: vec!["done"],
+                ..Step::default()
+            };
+        }
+        Step::default()
     }
     fn stop(&mut self) {
         self.running = false;
