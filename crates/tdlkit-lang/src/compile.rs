@@ -32,7 +32,9 @@
 //! # Complexity
 //! Linear in the size of the result for `;`, `:`, `;;`; products cost
 //! `O(|reachable tuples| · fan-out)`; everything is bounded by
-//! [`CompileOptions::max_states`] (error `E0020` beyond it).
+//! [`CompileOptions::max_states`] (error `E0020` beyond it). A task whose product is too
+//! large can still run: [`crate::hybrid::compile_hybrid`] compiles only its product-free
+//! parts with this compiler and leaves `;`, `:`, `||` and `#` to the executor.
 
 use std::collections::HashMap;
 
@@ -48,7 +50,7 @@ use crate::program::{Program, Resolved};
 use crate::span::{FileId, Span};
 
 /// The ε label inside [`Gen`].
-const EPS: u32 = u32::MAX;
+pub(crate) const EPS: u32 = u32::MAX;
 /// An empty `::` slot.
 const EMPTY: u32 = u32::MAX;
 /// Deepest nesting of task uses inlined into one another.
@@ -185,14 +187,14 @@ pub enum Node {
     Bind(BindOp, Box<Node>, Box<Node>),
 }
 
-struct Expander<'p> {
-    prog: &'p Program,
-    counters: HashMap<String, u32>,
-    depth: usize,
+pub(crate) struct Expander<'p> {
+    pub(crate) prog: &'p Program,
+    pub(crate) counters: HashMap<String, u32>,
+    pub(crate) depth: usize,
 }
 
 impl Expander<'_> {
-    fn expand(
+    pub(crate) fn expand(
         &mut self,
         e: &Expr,
         file: FileId,
@@ -326,9 +328,9 @@ fn merge_sorted(a: &[u32], b: &[u32]) -> Vec<u32> {
     v
 }
 
-struct Events {
-    infos: Vec<EventInfo>,
-    by_name: FxHashMap<String, u32>,
+pub(crate) struct Events {
+    pub(crate) infos: Vec<EventInfo>,
+    pub(crate) by_name: FxHashMap<String, u32>,
 }
 
 impl Events {
@@ -343,11 +345,11 @@ impl Events {
     }
 }
 
-struct Compiler<'p> {
-    prog: &'p Program,
-    opts: &'p CompileOptions,
-    events: Events,
-    instances: Vec<Instance>,
+pub(crate) struct Compiler<'p> {
+    pub(crate) prog: &'p Program,
+    pub(crate) opts: &'p CompileOptions,
+    pub(crate) events: Events,
+    pub(crate) instances: Vec<Instance>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -398,7 +400,7 @@ impl Compiler<'_> {
         .with_help("lower `--copies`, or split the task")
     }
 
-    fn node(&mut self, n: &Node, slots: &[u32]) -> Result<Gen, Diagnostic> {
+    pub(crate) fn node(&mut self, n: &Node, slots: &[u32]) -> Result<Gen, Diagnostic> {
         match n {
             Node::Leaf { .. } => Ok(self.leaf(n, slots)),
             Node::Chain(BinOp::Seq, operands) => {
@@ -920,7 +922,7 @@ fn sync_rec(mut r: Gen, s: Gen) -> Gen {
 }
 
 /// Keeps the states reachable from the initial one, renumbered in BFS order.
-fn accessible(g: Gen) -> Gen {
+pub(crate) fn accessible(g: Gen) -> Gen {
     let n = g.len();
     let mut new_id = vec![u32::MAX; n];
     let mut order = vec![g.initial];
@@ -1057,7 +1059,7 @@ fn compile_node(
 
 /// Converts `g` into an engine automaton. With `marked = Some(st)`, only states of status
 /// `st` are marked (used to compare languages status by status).
-fn to_automaton(
+pub(crate) fn to_automaton(
     infos: &[EventInfo],
     g: &Gen,
     marked: Option<Status>,

@@ -15,7 +15,8 @@
 //!   [`tree`]: the paper's Figure-6 parse tree (text, DOT);
 //! - [`prelude`]: the behaviour models in scope everywhere; [`program`]: loading, imports,
 //!   name resolution and every check; [`props`]: `property` declarations for `tdl verify`;
-//!   [`compile`]: the operators' constructions.
+//!   [`compile`]: the operators' constructions; [`hybrid`]: the split form whose operators
+//!   the executor interprets on the fly, for tasks too large to compile whole.
 //!
 //! # Example
 //! ```
@@ -33,6 +34,7 @@ pub mod ast;
 pub mod compile;
 pub mod diag;
 pub mod fmt;
+pub mod hybrid;
 pub mod lexer;
 pub mod parser;
 pub mod prelude;
@@ -44,6 +46,7 @@ pub mod tree;
 
 pub use compile::{Active, CompileOptions, Compiled, Instance};
 pub use diag::{render, render_all, render_json, Diagnostic, Label, RenderOptions, Severity};
+pub use hybrid::{compile_hybrid, Hybrid, HybridNode, Part};
 pub use program::{FsLoader, Loader, MemLoader, ProcessDef, Program, Resolved, TaskDef};
 pub use props::{PropertyDef, PropertyKind};
 pub use span::{FileId, SourceMap, Span, Spanned};
@@ -97,6 +100,18 @@ impl Program {
         opts: &CompileOptions,
     ) -> Result<Compiled, Vec<Diagnostic>> {
         compile::compile(self, task, opts)
+    }
+
+    /// Compiles `task` into hybrid form; see [`hybrid::compile_hybrid`].
+    ///
+    /// # Errors
+    /// As [`hybrid::compile_hybrid`].
+    pub fn compile_hybrid(
+        &self,
+        task: Option<&str>,
+        opts: &CompileOptions,
+    ) -> Result<Hybrid, Vec<Diagnostic>> {
+        hybrid::compile_hybrid(self, task, opts)
     }
 
     /// The parse tree of `task` (or the root file's only task), as in the paper's Figure 6.

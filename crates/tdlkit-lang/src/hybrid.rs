@@ -1,0 +1,231 @@
+//! The hybrid (on-the-fly) form of a task: operators interpreted at run time over small
+//! explicitly compiled parts, for tasks whose monolithic automaton is too large (modular
+//! supervision).
+//!
+//! [`compile_hybrid`] expands the task exactly as [`crate::compile::compile`] does, then
+//! splits the expanded [`Node`] tree: every `;` chain, `:` binder, `||` chain and `#` chain
+//! that contains a product (`||` or `#`) is kept as an operator node; every maximal subtree
+//! without one — a leaf, a `;`/`:` chain of products-free operands, and every `;;` or `::`
+//! subtree (bounded by [`CompileOptions::copies`] as in the monolithic compile) — is
+//! compiled explicitly by the same compiler. Leaves are compiled in the same left-to-right
+//! order, so instance numbering, instance names, event names, event ids and [`EventInfo`]s
+//! are exactly those of the monolithic compile: the global event table
+//! ([`Hybrid::alphabet`]) has the ids of the monolithic automaton's alphabet.
+//!
+//! `||` and `#` chains are folded left-associatively into binary nodes (`a || b || c` is
+//! `(a || b) || c`), as the monolithic compiler folds them: with withdrawal the fold order
+//! matters for which component a shared event needs.
+//!
+//! The run-time semantics of the operator nodes (SPEC §2) live in `tdlkit-exec`.
+
+use std::collections::HashMap;
+
+use rustc_hash::FxHashMap;
+use tdlkit_automata::{Alphabet, Automaton, EventId};
+
+use crate::ast::{BinOp, BindOp};
+use crate::compile::{
+    accessible, to_automaton, Active, CompileOptions, Compiler, Events, Expander, Instance, Node,
+};
+use crate::diag::{codes, Diagnostic};
+use crate::program::Program;
+
+/// A node of the hybrid tree. Children are node ids ([`Hybrid::nodes`]); ids are in
+/// preorder (a node before its children, left child first), so the root is node 0.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum HybridNode {
+    /// An explicitly compiled part (index into [`Hybrid::parts`]).
+    Part(u32),
+    /// `a ; b ; …`.
+    Seq(Vec<u32>),
+    /// `R<v> : S`.
+    Cond(u32, u32),
+    /// `R || S`.
+    Par(u32, u32),
+    /// `R # S`.
+    Dis(u32, u32),
+}
+
+/// An explicitly compiled part of a hybrid task.
+#[derive(Clone, Debug)]
+pub struct Part {
+    /// The part's automaton over its own alphabet (the events its leaves declare); local
+    /// event `i` is global event [`Part::events`]`[i]`.
+    pub automaton: Automaton,
+    /// Local event id → global event id (sorted: the part's alphabet in global order).
+    pub events: Vec<EventId>,
+    /// Per state: the instances live in it and their local states.
+    pub prov: Vec<Box<[Active]>>,
+}
+
+/// A task in hybrid form.
+#[derive(Clone, Debug)]
+pub struct Hybrid {
+    /// The task's name.
+    pub task: String,
+    /// Every event of the task, with the ids of the monolithic compile.
+    pub alphabet: Alphabet,
+    /// Every instance, in order of creation (as in the monolithic compile).
+    pub instances: Vec<Instance>,
+    /// The explicit parts, in left-to-right order.
+    pub parts: Vec<Part>,
+    /// The tree; node 0 is the root.
+    pub nodes: Vec<HybridNode>,
+}
+
+impl Hybrid {
+    /// The total number of states of the explicit parts.
+    pub fn part_states(&self) -> usize {
+        self.parts.iter().map(|p| p.automaton.num_states()).sum()
+    }
+}
+
+/// Whether `n` must be split: it contains a `||` or `#` outside any `;;`/`::`.
+fn has_product(n: &Node) -> bool {
+    match n {
+        Node::Leaf { .. } => false,
+        Node::Chain(BinOp::Par | BinOp::Dis, _) => true,
+        Node::Chain(BinOp::Seq, ops) => ops.iter().any(has_product),
+        Node::Bind(BindOp::Cond, l, r) => has_product(l) || has_product(r),
+        Node::Bind(BindOp::SyncRec | BindOp::AsyncRec, _, _) => false,
+    }
+}
+
+struct Splitter<'c, 'p> {
+    c: &'c mut Compiler<'p>,
+    gens: Vec<crate::compile::Gen>,
+    nodes: Vec<HybridNode>,
+}
+
+impl Splitter<'_, '_> {
+    fn reserve(&mut self) -> u32 {
+        self.nodes.push(HybridNode::Part(u32::MAX));
+        (self.nodes.len() - 1) as u32
+    }
+
+    fn split(&mut self, n: &Node) -> Result<u32, Diagnostic> {
+        let id = self.reserve();
+        let node = if !has_product(n) {
+            let g = accessible(self.c.node(n, &[])?);
+            self.gens.push(g);
+            HybridNode::Part((self.gens.len() - 1) as u32)
+        } else {
+            match n {
+                Node::Chain(BinOp::Seq, ops) => {
+                    let mut kids = Vec::with_capacity(ops.len());
+                    for o in ops {
+                        kids.push(self.split(o)?);
+                    }
+                    HybridNode::Seq(kids)
+                }
+                Node::Chain(op, ops) => {
+                    // `id` is the outermost binary node of the left fold.
+                    return self.fold(id, *op, ops);
+                }
+                Node::Bind(BindOp::Cond, l, r) => {
+                    let a = self.split(l)?;
+                    let b = self.split(r)?;
+                    HybridNode::Cond(a, b)
+                }
+                _ => unreachable!("only products and their ancestors are split"),
+            }
+        };
+        self.nodes[id as usize] = node;
+        Ok(id)
+    }
+
+    /// `ops[0] op … op ops[n-1]`, left-associated, rooted at the reserved node `id`.
+    fn fold(&mut self, id: u32, op: BinOp, ops: &[Node]) -> Result<u32, Diagnostic> {
+        let n = ops.len();
+        if n == 1 {
+            // Not produced by the parser; keep it well-formed anyway.
+            self.nodes.pop();
+            return self.split(&ops[0]);
+        }
+        let left = if n == 2 {
+            self.split(&ops[0])?
+        } else {
+            let l = self.reserve();
+            self.fold(l, op, &ops[..n - 1])?
+        };
+        let right = self.split(&ops[n - 1])?;
+        self.nodes[id as usize] = match op {
+            BinOp::Par => HybridNode::Par(left, right),
+            BinOp::Dis => HybridNode::Dis(left, right),
+            BinOp::Seq => unreachable!(),
+        };
+        Ok(id)
+    }
+}
+
+/// Compiles `task` (or the root file's only task) into hybrid form.
+///
+/// # Errors
+/// As [`crate::compile::compile`]; `E0020` only if one explicit part exceeds
+/// [`CompileOptions::max_states`].
+pub fn compile_hybrid(
+    prog: &Program,
+    task: Option<&str>,
+    opts: &CompileOptions,
+) -> Result<Hybrid, Vec<Diagnostic>> {
+    if prog.has_errors() {
+        return Err(prog
+            .diagnostics()
+            .iter()
+            .filter(|d| d.is_error())
+            .cloned()
+            .collect());
+    }
+    let t = prog.select_task(task).map_err(|d| vec![d])?;
+    let mut ex = Expander {
+        prog,
+        counters: HashMap::new(),
+        depth: 0,
+    };
+    let tree = ex
+        .expand(&t.body, t.file, &opts.default_agent, &HashMap::new())
+        .map_err(|d| vec![d])?;
+    let mut c = Compiler {
+        prog,
+        opts,
+        events: Events {
+            infos: Vec::new(),
+            by_name: FxHashMap::default(),
+        },
+        instances: Vec::new(),
+    };
+    let mut s = Splitter {
+        c: &mut c,
+        gens: Vec::new(),
+        nodes: Vec::new(),
+    };
+    s.split(&tree).map_err(|d| vec![d])?;
+    let (gens, nodes) = (s.gens, s.nodes);
+    let too_large = |e: tdlkit_automata::Error| {
+        vec![Diagnostic::error(
+            codes::TOO_LARGE,
+            format!("cannot build the automaton: {e}"),
+        )]
+    };
+    let mut alphabet = Alphabet::new();
+    for info in &c.events.infos {
+        alphabet.insert(info.clone()).map_err(too_large)?;
+    }
+    let mut parts = Vec::with_capacity(gens.len());
+    for mut g in gens {
+        let automaton = to_automaton(&c.events.infos, &g, None).map_err(too_large)?;
+        let events = g.alphabet.iter().map(|&e| EventId(e)).collect();
+        parts.push(Part {
+            automaton,
+            events,
+            prov: std::mem::take(&mut g.prov),
+        });
+    }
+    Ok(Hybrid {
+        task: t.name.clone(),
+        alphabet,
+        instances: c.instances,
+        parts,
+        nodes,
+    })
+}
