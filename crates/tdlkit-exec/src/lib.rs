@@ -11,11 +11,38 @@
 #![deny(missing_docs)]
 
 pub mod args;
+mod hybrid;
 mod run;
 mod supervisor;
 
+pub use hybrid::{HybridMove, HybridState};
 pub use run::{
     run_builtin, AgentConfig, Executor, Factory, Kind, RunConfig, RunResult, Sample, StartError,
     Summary, TraceEntry,
 };
-pub use supervisor::{Refusal, Supervisor};
+pub use supervisor::{Move, Refusal, Supervisor};
+
+use tdlkit_lang::diag::codes;
+use tdlkit_lang::{CompileOptions, Diagnostic, Program};
+
+/// Compiles `task` into a supervisor: the monolithic automaton, or with `hybrid` (or when
+/// the monolithic automaton exceeds [`CompileOptions::max_states`], error `E0020`) the
+/// hybrid form interpreted on the fly.
+///
+/// # Errors
+/// The compiler's diagnostics (of the hybrid compile when it falls back to it).
+pub fn supervise(
+    program: &Program,
+    task: Option<&str>,
+    opts: &CompileOptions,
+    hybrid: bool,
+) -> Result<Supervisor, Vec<Diagnostic>> {
+    if !hybrid {
+        match program.compile(task, opts) {
+            Ok(c) => return Ok(Supervisor::new(c)),
+            Err(d) if d.iter().any(|d| d.code == codes::TOO_LARGE) => {}
+            Err(d) => return Err(d),
+        }
+    }
+    program.compile_hybrid(task, opts).map(Supervisor::hybrid)
+}

@@ -205,6 +205,8 @@ pub struct Executor {
     samples: Vec<Sample>,
     sup_log: Vec<(f64, u32, String, Vec<String>)>,
     tick_events: Vec<String>,
+    /// `(supervisor version, state, description)` logged last.
+    last_logged: Option<(u64, u32, String)>,
     failure_event: Option<String>,
     drivers: Vec<String>,
     ended: Option<String>,
@@ -254,6 +256,21 @@ impl Executor {
         config: RunConfig,
         factory: &mut Factory<'_>,
     ) -> Result<Executor, StartError> {
+        Executor::with_supervisor(program, Supervisor::new(compiled), world, config, factory)
+    }
+
+    /// Prepares a run of a task's supervisor, monolithic or hybrid (see
+    /// [`crate::supervise`]).
+    ///
+    /// # Errors
+    /// As [`Executor::new`].
+    pub fn with_supervisor(
+        program: &Program,
+        sup: Supervisor,
+        world: World,
+        config: RunConfig,
+        factory: &mut Factory<'_>,
+    ) -> Result<Executor, StartError> {
         if config.agents.is_empty() {
             return Err(StartError("no robot to run on".into()));
         }
@@ -276,7 +293,7 @@ impl Executor {
             });
         }
         let mut slots = Vec::new();
-        for inst in &compiled.instances {
+        for inst in sup.instances() {
             let agent = if inst.agent == "self" {
                 0
             } else {
@@ -338,7 +355,7 @@ impl Executor {
         let env = Env::new(params);
         let drivers = vec![String::new(); agents.len()];
         Ok(Executor {
-            sup: Supervisor::new(compiled),
+            sup,
             sim,
             map,
             agents,
@@ -349,6 +366,7 @@ impl Executor {
             samples: Vec::new(),
             sup_log: Vec::new(),
             tick_events: Vec::new(),
+            last_logged: None,
             failure_event: None,
             drivers,
             ended: None,
@@ -379,7 +397,7 @@ impl Executor {
     }
 
     fn record(&mut self, event: EventId, kind: Kind, instance: Option<u32>, note: Option<String>) {
-        let name = self.sup.automaton().alphabet().name(event).to_owned();
+        let name = self.sup.alphabet().name(event).to_owned();
         self.record_named(name, kind, instance, note);
     }
 
@@ -390,7 +408,7 @@ impl Executor {
         instance: Option<u32>,
         note: Option<String>,
     ) {
-        let inst = instance.map(|i| self.sup.compiled().instances[i as usize].name.clone());
+        let inst = instance.map(|i| self.sup.instances()[i as usize].name.clone());
         self.tick_events.push(name.clone());
         self.trace.push(TraceEntry {
             t: self.now(),
@@ -403,11 +421,7 @@ impl Executor {
 
     /// The local state of instance `i` now, if it is live.
     fn local_state(&self, i: u32) -> Option<u32> {
-        self.sup
-            .active()
-            .iter()
-            .find(|a| a.instance == i)
-            .map(|a| a.state)
+        self.sup.local_state(i)
     }
 
     /// Stops instances that left their running states.
@@ -425,7 +439,7 @@ impl Executor {
     }
 
     fn start_instance(&mut self, i: u32) {
-        let inst = self.sup.compiled().instances[i as usize].clone();
+        let inst = self.sup.instances()[i as usize].clone();
         let mut params = Params::new();
         for a in &inst.args {
             params.push(None, resolve(a, &self.env, self.sim.world()));
@@ -464,14 +478,14 @@ impl Executor {
         self.slots[i as usize].behaviour.stop();
         self.slots[i as usize].running = false;
         match label.and_then(|l| self.sup.lookup(i, &l)) {
-            Some(e) if self.sup.enabled(e).is_some() => {
+            Some(e) if self.sup.enabled(e) => {
                 let _ = self.sup.fire(e);
-                self.failure_event = Some(self.sup.automaton().alphabet().name(e).to_owned());
+                self.failure_event = Some(self.sup.alphabet().name(e).to_owned());
                 self.record(e, Kind::Uncontrollable, Some(i), Some(note));
                 self.sync();
             }
             _ => {
-                let name = format!("{}.error", self.sup.compiled().instances[i as usize].name);
+                let name = format!("{}.error", self.sup.instances()[i as usize].name);
                 self.record_named(name, Kind::Unexpected, Some(i), Some(note));
                 if self.config.strict {
                     self.ended = Some("failure".into());
@@ -490,8 +504,8 @@ impl Executor {
             if !e.is_epsilon() {
                 let owner = self.sup.owner(e);
                 self.record(e, Kind::Controllable, owner, None);
-                let label = self.sup.automaton().alphabet().info(e).label.clone();
-                if let (Some(i), Some("start")) = (owner, label.as_deref()) {
+                let is_start = self.sup.alphabet().info(e).label.as_deref() == Some("start");
+                if let (Some(i), true) = (owner, is_start) {
                     self.sync();
                     self.start_instance(i);
                     continue;
@@ -565,7 +579,7 @@ impl Executor {
                 self.sim.reset_odometry(self.agents[a].robot, p);
             }
             if let Some(c) = step.command {
-                let process = self.sup.compiled().instances[i as usize].process.clone();
+                let process = self.sup.instances()[i as usize].process.clone();
                 commands[a].push((c, process));
             }
             for label in &step.events {
@@ -585,15 +599,14 @@ impl Executor {
                         self.record(e, Kind::Uncontrollable, Some(i), step.note.clone());
                         match target_status.flatten() {
                             Some(Status::Success) => {
-                                let binds = self.sup.compiled().instances[i as usize].binds.clone();
+                                let binds = self.sup.instances()[i as usize].binds.clone();
                                 for (k, name) in binds.iter().enumerate() {
                                     let v = step.values.get(k).cloned().unwrap_or(Value::None);
                                     self.env.bind(name, v);
                                 }
                             }
                             Some(Status::Failure) => {
-                                self.failure_event =
-                                    Some(self.sup.automaton().alphabet().name(e).to_owned());
+                                self.failure_event = Some(self.sup.alphabet().name(e).to_owned());
                             }
                             _ => {}
                         }
@@ -601,14 +614,9 @@ impl Executor {
                     }
                     Err(refusal) => {
                         let name = match refusal {
-                            Refusal::NotEnabled(e) => {
-                                self.sup.automaton().alphabet().name(e).to_owned()
-                            }
+                            Refusal::NotEnabled(e) => self.sup.alphabet().name(e).to_owned(),
                             Refusal::Unknown => {
-                                format!(
-                                    "{}.{label}",
-                                    self.sup.compiled().instances[i as usize].name
-                                )
+                                format!("{}.{label}", self.sup.instances()[i as usize].name)
                             }
                         };
                         self.record_named(name, Kind::Unexpected, Some(i), step.note.clone());
@@ -742,9 +750,18 @@ impl Executor {
 
     fn log_tick(&mut self) {
         let events = std::mem::take(&mut self.tick_events);
-        let state = self.sup.state();
+        // The state is described again only when it may have changed.
+        let version = self.sup.version();
+        if self
+            .last_logged
+            .as_ref()
+            .is_none_or(|(v, _, _)| *v != version)
+        {
+            self.last_logged = Some((version, self.sup.state().0, self.sup.describe()));
+        }
+        let (_, state, describe) = self.last_logged.as_ref().expect("set above");
         self.sup_log
-            .push((self.now(), state.0, self.sup.describe(), events));
+            .push((self.now(), *state, describe.clone(), events));
     }
 
     /// Ends the run (stopping every behaviour) and returns its record.

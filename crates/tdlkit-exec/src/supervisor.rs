@@ -2,14 +2,26 @@
 //! how a behaviour's reported label maps to an event, and the deterministic order in which
 //! it issues controllable events.
 //!
-//! Invariants: the current state is always a state of the compiled automaton; `fire` only
-//! moves along a transition the automaton has. Every lookup is `O(1)` or `O(log d)` (`d`
-//! the out-degree), so the executor spends well under a microsecond per event here.
+//! Two forms: the monolithic compiled automaton ([`Supervisor::new`]), or a hybrid task
+//! whose `;`, `:`, `||` and `#` nodes are interpreted on the fly over small explicit parts
+//! ([`Supervisor::hybrid`], see `crate::hybrid`), for tasks too large to compile whole.
+//! Both give the same traces: same event ids and names, same deterministic priority.
+//!
+//! Invariants: the current state is always a state of the compiled automaton (a reachable
+//! component-state tree of the hybrid task); `fire` only moves along a transition it has.
+//! `lookup` is one hash probe in a per-instance table; a monolithic move is `O(log d)` (`d`
+//! the out-degree); a hybrid local event is `O(log d)` at its part plus the ancestors whose
+//! status changes.
+
+use std::cell::RefCell;
+use std::sync::Arc;
 
 use rustc_hash::FxHashMap;
 
-use tdlkit_automata::{Automaton, EventId, Scope, StateId, Status};
-use tdlkit_lang::Compiled;
+use tdlkit_automata::{Alphabet, Automaton, EventId, Scope, StateId, Status};
+use tdlkit_lang::{Active, Compiled, Hybrid, Instance};
+
+use crate::hybrid::{HybridMove, HybridState, Tables};
 
 /// Why an event could not be taken.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -20,15 +32,51 @@ pub enum Refusal {
     NotEnabled(EventId),
 }
 
-/// A compiled task being executed.
+/// The supervisor's current state. (One per run, never in a collection: the size of the
+/// monolithic variant does not matter, its field access on the hot path does.)
+#[derive(Debug)]
+#[allow(clippy::large_enum_variant)]
+enum Core {
+    /// The monolithic compiled automaton and its state.
+    Mono { compiled: Compiled, state: StateId },
+    /// A hybrid task interpreted on the fly.
+    Hybrid(Box<HybridCore>),
+}
+
+#[derive(Debug)]
+struct HybridCore {
+    hybrid: Hybrid,
+    state: HybridState,
+    /// The state identifiers handed out so far (distinct component-state trees), and the
+    /// cached ident of the current state.
+    idents: RefCell<Idents>,
+}
+
+#[derive(Debug, Default)]
+struct Idents {
+    ids: FxHashMap<Vec<u32>, u32>,
+    version: Option<u64>,
+    current: u32,
+}
+
+/// An own move returned by [`Supervisor::next_own_move`], taken by [`Supervisor::take`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Move {
+    /// A move of the monolithic automaton to this state.
+    State(StateId),
+    /// A move of a hybrid task.
+    Hybrid(HybridMove),
+}
+
+/// A compiled task being executed: the monolithic automaton, or a hybrid task whose
+/// operators are interpreted on the fly ([`Supervisor::hybrid`]).
 #[derive(Debug)]
 pub struct Supervisor {
-    compiled: Compiled,
-    state: StateId,
-    /// `(instance name, label)` of local events, `(agent, label)` of shared ones, `label`
-    /// of global ones.
-    local: FxHashMap<(String, String), EventId>,
-    shared: FxHashMap<(String, String), EventId>,
+    core: Core,
+    /// Per instance: `label → event`, its local events first, then the shared events of
+    /// its agent, then global ones (so `lookup` allocates nothing).
+    labels: Vec<FxHashMap<String, EventId>>,
+    /// Labels of events that no instance owns (global events by label).
     global: FxHashMap<String, EventId>,
     /// For each event: the instance it belongs to (local events only).
     owner: Vec<Option<u32>>,
@@ -38,6 +86,8 @@ pub struct Supervisor {
     /// A synthesised supervisor run beside the task (`tdl run --supervisor`): its state, and
     /// for each task event its id in the guard's alphabet.
     guard: Option<Guard>,
+    /// Incremented by every move.
+    version: u64,
 }
 
 #[derive(Debug)]
@@ -47,62 +97,148 @@ struct Guard {
     map: Vec<Option<EventId>>,
 }
 
+/// Label tables of [`Supervisor`]: `(labels, global, owner, rank, instance_index)`.
+type LabelTables = (
+    Vec<FxHashMap<String, EventId>>,
+    FxHashMap<String, EventId>,
+    Vec<Option<u32>>,
+    Vec<(u32, u32)>,
+    FxHashMap<String, u32>,
+);
+
+fn label_tables(alphabet: &Alphabet, instances: &[Instance]) -> LabelTables {
+    let instance_index: FxHashMap<String, u32> = instances
+        .iter()
+        .enumerate()
+        .map(|(i, x)| (x.name.clone(), i as u32))
+        .collect();
+    let mut local: Vec<FxHashMap<String, EventId>> = vec![FxHashMap::default(); instances.len()];
+    let mut shared: FxHashMap<&str, Vec<(String, EventId)>> = FxHashMap::default();
+    let mut global = FxHashMap::default();
+    let mut owner = vec![None; alphabet.len()];
+    let mut rank = vec![(u32::MAX, 0); alphabet.len()];
+    for (id, info) in alphabet.iter() {
+        let label = info.label.clone().unwrap_or_else(|| info.name.clone());
+        match info.scope {
+            Scope::Local => match info.instance.as_ref().and_then(|n| instance_index.get(n)) {
+                Some(&i) => {
+                    local[i as usize].entry(label).or_insert(id);
+                    owner[id.index()] = Some(i);
+                    rank[id.index()] = (i, id.0);
+                }
+                None => {
+                    if info.instance.is_none() {
+                        global.entry(label).or_insert(id);
+                    }
+                }
+            },
+            Scope::Shared => {
+                let agent = info.agent.as_deref().unwrap_or_default();
+                shared.entry(agent).or_default().push((label, id));
+            }
+            Scope::Global => {
+                global.entry(label).or_insert(id);
+            }
+        }
+        if rank[id.index()].0 == u32::MAX {
+            rank[id.index()] = (u32::MAX - 1, id.0);
+        }
+    }
+    let labels = local
+        .into_iter()
+        .zip(instances)
+        .map(|(mut m, inst)| {
+            for (label, id) in shared.get(inst.agent.as_str()).into_iter().flatten() {
+                m.entry(label.clone()).or_insert(*id);
+            }
+            for (label, id) in &global {
+                m.entry(label.clone()).or_insert(*id);
+            }
+            m
+        })
+        .collect();
+    (labels, global, owner, rank, instance_index)
+}
+
 impl Supervisor {
     /// Starts the supervisor in the initial state of `compiled`.
     ///
     /// # Panics
     /// If the compiled automaton is the empty generator (the compiler never returns one).
     pub fn new(compiled: Compiled) -> Supervisor {
-        let a = &compiled.automaton;
-        let state = a.initial().expect("a compiled task has an initial state");
-        let instance_index: FxHashMap<String, u32> = compiled
-            .instances
-            .iter()
-            .enumerate()
-            .map(|(i, x)| (x.name.clone(), i as u32))
-            .collect();
-        let mut local = FxHashMap::default();
-        let mut shared = FxHashMap::default();
-        let mut global = FxHashMap::default();
-        let mut owner = vec![None; a.alphabet().len()];
-        let mut rank = vec![(u32::MAX, 0); a.alphabet().len()];
-        for (id, info) in a.alphabet().iter() {
-            let label = info.label.clone().unwrap_or_else(|| info.name.clone());
-            match info.scope {
-                Scope::Local => {
-                    if let Some(inst) = &info.instance {
-                        local.insert((inst.clone(), label), id);
-                        if let Some(&i) = instance_index.get(inst) {
-                            owner[id.index()] = Some(i);
-                            rank[id.index()] = (i, id.0);
-                        }
-                    } else {
-                        global.insert(label, id);
-                    }
-                }
-                Scope::Shared => {
-                    let agent = info.agent.clone().unwrap_or_default();
-                    shared.insert((agent, label), id);
-                }
-                Scope::Global => {
-                    global.insert(label, id);
-                }
-            }
-            if rank[id.index()].0 == u32::MAX {
-                rank[id.index()] = (u32::MAX - 1, id.0);
-            }
-        }
+        let state = compiled
+            .automaton
+            .initial()
+            .expect("a compiled task has an initial state");
+        let (labels, global, owner, rank, instance_index) =
+            label_tables(compiled.automaton.alphabet(), &compiled.instances);
         Supervisor {
-            compiled,
-            state,
-            local,
-            shared,
+            core: Core::Mono { compiled, state },
+            labels,
             global,
             owner,
             rank,
             instance_index,
             guard: None,
+            version: 0,
         }
+    }
+
+    /// Starts a hybrid task in its initial state (see [`tdlkit_lang::compile_hybrid`]).
+    pub fn hybrid(hybrid: Hybrid) -> Supervisor {
+        let (labels, global, owner, rank, instance_index) =
+            label_tables(&hybrid.alphabet, &hybrid.instances);
+        let tables = Arc::new(Tables::new(&hybrid, rank.clone()));
+        let state = HybridState::new(tables);
+        Supervisor {
+            core: Core::Hybrid(Box::new(HybridCore {
+                hybrid,
+                state,
+                idents: RefCell::new(Idents::default()),
+            })),
+            labels,
+            global,
+            owner,
+            rank,
+            instance_index,
+            guard: None,
+            version: 0,
+        }
+    }
+
+    /// Whether this supervisor interprets a hybrid task.
+    pub fn is_hybrid(&self) -> bool {
+        matches!(self.core, Core::Hybrid(_))
+    }
+
+    /// The hybrid task's state, for a hybrid supervisor.
+    pub fn hybrid_state(&self) -> Option<&HybridState> {
+        match &self.core {
+            Core::Hybrid(h) => Some(&h.state),
+            Core::Mono { .. } => None,
+        }
+    }
+
+    /// The task's events (the compiled automaton's alphabet; for a hybrid task, the same
+    /// ids and names).
+    pub fn alphabet(&self) -> &Alphabet {
+        match &self.core {
+            Core::Mono { compiled, .. } => compiled.automaton.alphabet(),
+            Core::Hybrid(h) => &h.hybrid.alphabet,
+        }
+    }
+
+    /// Every instance of the task, in order of creation.
+    pub fn instances(&self) -> &[Instance] {
+        match &self.core {
+            Core::Mono { compiled, .. } => &compiled.instances,
+            Core::Hybrid(h) => &h.hybrid.instances,
+        }
+    }
+
+    /// A counter of the moves taken so far (changes whenever the state may have changed).
+    pub fn version(&self) -> u64 {
+        self.version
     }
 
     /// Runs `guard` (a deterministic supervisor over the task's event names, e.g. from
@@ -118,7 +254,7 @@ impl Supervisor {
         if !guard.is_deterministic() {
             return Err("the supervisor must be deterministic".into());
         }
-        let task = self.compiled.automaton.alphabet();
+        let task = self.alphabet();
         if let Some((_, e)) = guard
             .alphabet()
             .iter()
@@ -169,24 +305,44 @@ impl Supervisor {
         }
     }
 
-    /// The compiled task.
-    pub fn compiled(&self) -> &Compiled {
-        &self.compiled
+    /// The compiled task (monolithic supervisors only).
+    pub fn compiled(&self) -> Option<&Compiled> {
+        match &self.core {
+            Core::Mono { compiled, .. } => Some(compiled),
+            Core::Hybrid(_) => None,
+        }
     }
 
-    /// The automaton.
-    pub fn automaton(&self) -> &Automaton {
-        &self.compiled.automaton
+    /// The automaton (monolithic supervisors only).
+    pub fn automaton(&self) -> Option<&Automaton> {
+        self.compiled().map(|c| &c.automaton)
     }
 
-    /// The current state.
+    /// The current state: a state of the automaton; for a hybrid task, the number of the
+    /// component-state tree in order of first visit (0 is the initial one).
     pub fn state(&self) -> StateId {
-        self.state
+        match &self.core {
+            Core::Mono { state, .. } => *state,
+            Core::Hybrid(h) => {
+                let mut ids = h.idents.borrow_mut();
+                if ids.version != Some(self.version) {
+                    let key = h.state.key();
+                    let next = ids.ids.len() as u32;
+                    let id = *ids.ids.entry(key).or_insert(next);
+                    ids.current = id;
+                    ids.version = Some(self.version);
+                }
+                StateId(ids.current)
+            }
+        }
     }
 
     /// The status of the current state, once final.
     pub fn status(&self) -> Option<Status> {
-        self.compiled.automaton.status(self.state)
+        match &self.core {
+            Core::Mono { compiled, state } => compiled.automaton.status(*state),
+            Core::Hybrid(h) => h.state.status(),
+        }
     }
 
     /// Whether the current state is final (success, failure or bound).
@@ -194,9 +350,32 @@ impl Supervisor {
         self.status().is_some()
     }
 
-    /// A readable name for the current state.
+    /// A readable name for the current state: `GoTo1:moving, Detect1:watching`, or its
+    /// status.
     pub fn describe(&self) -> String {
-        self.compiled.describe_state(self.state)
+        match &self.core {
+            Core::Mono { compiled, state } => compiled.describe_state(*state),
+            Core::Hybrid(h) => {
+                if let Some(st) = h.state.status() {
+                    return st.as_str().to_owned();
+                }
+                let active = self.active();
+                if active.is_empty() {
+                    return "-".to_owned();
+                }
+                let mut out = String::new();
+                for (k, x) in active.iter().enumerate() {
+                    let i = &h.hybrid.instances[x.instance as usize];
+                    if k > 0 {
+                        out.push_str(", ");
+                    }
+                    out.push_str(&i.name);
+                    out.push(':');
+                    out.push_str(&i.states[x.state as usize]);
+                }
+                out
+            }
+        }
     }
 
     /// The index of the instance called `name`.
@@ -214,43 +393,49 @@ impl Supervisor {
     }
 
     /// The event an instance means by `label`: its own local event, else the shared event
-    /// of its agent, else a global one.
+    /// of its agent, else a global one. Allocation-free (per-instance tables).
     pub fn lookup(&self, instance: u32, label: &str) -> Option<EventId> {
-        let inst = &self.compiled.instances[instance as usize];
-        let key = (inst.name.clone(), label.to_owned());
-        if let Some(&e) = self.local.get(&key) {
-            return Some(e);
+        match self.labels.get(instance as usize) {
+            Some(m) => m.get(label).copied(),
+            None => self.global.get(label).copied(),
         }
-        let key = (inst.agent.clone(), label.to_owned());
-        if let Some(&e) = self.shared.get(&key) {
-            return Some(e);
-        }
-        self.global.get(label).copied()
     }
 
-    /// The target of `e` from the current state, if enabled (the smallest target when the
-    /// automaton is nondeterministic, so runs are reproducible).
-    pub fn enabled(&self, e: EventId) -> Option<StateId> {
-        self.compiled
-            .automaton
-            .successors(self.state, e)
-            .first()
-            .map(|edge| edge.target)
+    /// Whether the current state enables `e`.
+    pub fn enabled(&self, e: EventId) -> bool {
+        if e.is_epsilon() {
+            return false;
+        }
+        match &self.core {
+            Core::Mono { compiled, state } => !compiled.automaton.successors(*state, e).is_empty(),
+            Core::Hybrid(h) => h.state.enables(e),
+        }
     }
 
-    /// Takes `e` if the current state enables it.
+    /// Takes `e` if the current state enables it (the smallest target when the automaton
+    /// is nondeterministic, so runs are reproducible).
     ///
     /// # Errors
     /// [`Refusal::NotEnabled`] when it does not (the state is unchanged).
-    pub fn fire(&mut self, e: EventId) -> Result<StateId, Refusal> {
-        match self.enabled(e) {
-            Some(t) => {
-                self.state = t;
-                self.advance_guard(e);
-                Ok(t)
+    pub fn fire(&mut self, e: EventId) -> Result<(), Refusal> {
+        let ok = match &mut self.core {
+            Core::Mono { compiled, state } => {
+                match compiled.automaton.successors(*state, e).first() {
+                    Some(edge) if !e.is_epsilon() => {
+                        *state = edge.target;
+                        true
+                    }
+                    _ => false,
+                }
             }
-            None => Err(Refusal::NotEnabled(e)),
+            Core::Hybrid(h) => !e.is_epsilon() && h.state.fire(e),
+        };
+        if !ok {
+            return Err(Refusal::NotEnabled(e));
         }
+        self.version += 1;
+        self.advance_guard(e);
+        Ok(())
     }
 
     /// Reports `label` for `instance`: looks the event up and fires it.
@@ -264,31 +449,70 @@ impl Supervisor {
     }
 
     /// The next move the supervisor makes on its own: an ε-transition if there is one
-    /// (smallest target), else the enabled controllable event of highest priority
-    /// (instances in creation order, then event id) — the documented deterministic choice
-    /// of SPEC §4 when a state enables alternatives.
-    pub fn next_own_move(&self) -> Option<(EventId, StateId)> {
-        let a = &self.compiled.automaton;
-        let row = a.edges(self.state);
-        if let Some(edge) = row.iter().find(|e| e.event.is_epsilon()) {
-            return Some((edge.event, edge.target));
+    /// (smallest target; for a hybrid task, the leftmost node's), else the enabled
+    /// controllable event of highest priority (instances in creation order, then event id)
+    /// — the documented deterministic choice of SPEC §4 when a state enables alternatives.
+    pub fn next_own_move(&self) -> Option<(EventId, Move)> {
+        match &self.core {
+            Core::Mono { compiled, state } => {
+                let a = &compiled.automaton;
+                let row = a.edges(*state);
+                if let Some(edge) = row.iter().find(|e| e.event.is_epsilon()) {
+                    return Some((edge.event, Move::State(edge.target)));
+                }
+                row.iter()
+                    .filter(|e| a.alphabet().is_controllable(e.event) && self.guard_allows(e.event))
+                    .min_by_key(|e| (self.rank[e.event.index()], e.target))
+                    .map(|e| (e.event, Move::State(e.target)))
+            }
+            Core::Hybrid(h) => {
+                let m = h.state.next_own_move(&|e| self.guard_allows(e))?;
+                let e = match m {
+                    HybridMove::Event(e) => e,
+                    HybridMove::Epsilon(..) => EventId::EPSILON,
+                };
+                Some((e, Move::Hybrid(m)))
+            }
         }
-        row.iter()
-            .filter(|e| a.alphabet().is_controllable(e.event) && self.guard_allows(e.event))
-            .min_by_key(|e| (self.rank[e.event.index()], e.target))
-            .map(|e| (e.event, e.target))
     }
 
-    /// Moves to `target` by `e` (a move returned by [`Supervisor::next_own_move`]).
-    pub(crate) fn take(&mut self, event: EventId, target: StateId) {
-        self.state = target;
+    /// Takes a move returned by [`Supervisor::next_own_move`].
+    pub fn take(&mut self, event: EventId, m: Move) {
+        match (&mut self.core, m) {
+            (Core::Mono { state, .. }, Move::State(t)) => *state = t,
+            (Core::Hybrid(h), Move::Hybrid(m)) => h.state.take(m),
+            _ => return,
+        }
+        self.version += 1;
         if !event.is_epsilon() {
             self.advance_guard(event);
         }
     }
 
     /// The instances live in the current state with their local state index.
-    pub fn active(&self) -> &[tdlkit_lang::Active] {
-        self.compiled.active(self.state).unwrap_or(&[])
+    pub fn active(&self) -> Vec<Active> {
+        match &self.core {
+            Core::Mono { compiled, state } => compiled
+                .active(*state)
+                .map(|a| a.to_vec())
+                .unwrap_or_default(),
+            Core::Hybrid(h) => {
+                let mut out = Vec::new();
+                h.state.active_instances(&mut out);
+                out
+            }
+        }
+    }
+
+    /// The local state of instance `i`, if it is live.
+    pub fn local_state(&self, i: u32) -> Option<u32> {
+        match &self.core {
+            Core::Mono { compiled, state } => compiled
+                .active(*state)?
+                .iter()
+                .find(|a| a.instance == i)
+                .map(|a| a.state),
+            Core::Hybrid(h) => h.state.local_state(i),
+        }
     }
 }

@@ -1,0 +1,375 @@
+//! The hybrid (on-the-fly) supervisor against the monolithic compiled automaton:
+//!
+//! 1. its reachable state graph, explored exhaustively (states = distinct component-state
+//!    trees), has the monolithic automaton's languages status by status (and the same
+//!    generated language), for every task of the examples and for random small tasks;
+//! 2. executor runs with the same seed give identical traces hybrid and monolithic;
+//! 3. a 100-way parallel task, which does not compile monolithically, runs to success.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use tdlkit_automata::{
+    generated_language_equal, language_counterexample, Automaton, AutomatonBuilder, EventId,
+    StateId, Status,
+};
+use tdlkit_exec::{
+    supervise, AgentConfig, Executor, HybridMove, HybridState, RunConfig, RunResult, Supervisor,
+};
+use tdlkit_lang::compile::compile_by_status;
+use tdlkit_lang::{CompileOptions, Instance, Program};
+use tdlkit_sim::{platform, Behaviour, World};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn opts() -> CompileOptions {
+    CompileOptions {
+        copies: 2,
+        ..CompileOptions::default()
+    }
+}
+
+/// The hybrid task's reachable graph as three automata, marking success, failure, bound.
+fn explore(prog: &Program, task: &str, opts: &CompileOptions) -> [Automaton; 3] {
+    let h = prog.compile_hybrid(Some(task), opts).unwrap();
+    let alphabet = h.alphabet.clone();
+    let sup = Supervisor::hybrid(h);
+    let init = sup.hybrid_state().unwrap().clone();
+    let mut index: HashMap<Vec<u32>, u32> = HashMap::new();
+    let mut states: Vec<HybridState> = Vec::new();
+    let mut edges: Vec<(u32, EventId, u32)> = Vec::new();
+    index.insert(init.key(), 0);
+    states.push(init);
+    let mut head = 0;
+    while head < states.len() {
+        let s = states[head].clone();
+        let from = head as u32;
+        head += 1;
+        assert!(states.len() < 200_000, "{task}: hybrid graph too large");
+        let mut succ: Vec<(EventId, HybridState)> = Vec::new();
+        for m in s.epsilon_moves() {
+            let mut t = s.clone();
+            t.take(m);
+            succ.push((EventId::EPSILON, t));
+        }
+        for (e, _) in alphabet.iter() {
+            if s.enables(e) {
+                let mut t = s.clone();
+                assert!(t.fire(e));
+                succ.push((e, t));
+            }
+        }
+        if s.status().is_some() {
+            assert!(succ.is_empty(), "{task}: a final hybrid state moves");
+        }
+        for (e, t) in succ {
+            let k = t.key();
+            let next = states.len() as u32;
+            let id = *index.entry(k).or_insert_with(|| {
+                states.push(t);
+                next
+            });
+            edges.push((from, e, id));
+        }
+    }
+    [Status::Success, Status::Failure, Status::Bound].map(|st| {
+        let mut b = AutomatonBuilder::new(alphabet.clone());
+        b.add_states(states.len());
+        b.set_initial(StateId(0));
+        for &(f, e, t) in &edges {
+            b.add_transition(StateId(f), e, StateId(t));
+        }
+        b.explicit_marking();
+        for (i, s) in states.iter().enumerate() {
+            if let Some(x) = s.status() {
+                b.set_status(StateId(i as u32), x);
+                b.set_marked(StateId(i as u32), x == st);
+            }
+        }
+        b.build().unwrap()
+    })
+}
+
+fn check_equal(prog: &Program, task: &str, opts: &CompileOptions) {
+    let mono = compile_by_status(prog, Some(task), opts).unwrap();
+    let hyb = explore(prog, task, opts);
+    for (i, name) in ["success", "failure", "bound"].iter().enumerate() {
+        let cex = language_counterexample(&mono[i], &hyb[i]).unwrap();
+        assert!(
+            cex.is_none(),
+            "{task}: {name} languages differ on {cex:?} (monolithic {} states, hybrid {})",
+            mono[i].num_states(),
+            hyb[i].num_states()
+        );
+    }
+    assert!(
+        generated_language_equal(&mono[0], &hyb[0]).unwrap(),
+        "{task}: generated languages differ"
+    );
+}
+
+fn tasks(prog: &Program) -> Vec<String> {
+    prog.tasks().iter().map(|t| t.name.clone()).collect()
+}
+
+#[test]
+fn hybrid_languages_equal_monolithic_on_every_example_task() {
+    for file in ["examples/paper.tdl", "examples/campaigns.tdl"] {
+        let prog = Program::load(root().join(file));
+        assert!(!prog.has_errors(), "{file}");
+        let names = tasks(&prog);
+        assert!(names.len() >= 8, "{file}: {names:?}");
+        for t in names {
+            check_equal(&prog, &t, &opts());
+        }
+    }
+}
+
+/// Two tiny processes sharing `o` (a self-loop), as in the compiler's operator tests, and
+/// a third that shares `o` and can end at once by `x`.
+const RSU: &str = "
+process R(x = 0) { shared o; initial r0; r0 -o-> r0; r0 -a-> rs; r0 -b-> rf; success rs; failure rf; }
+process S(x = 0) { shared o; initial s0; s0 -o-> s0; s0 -c-> ss; s0 -d-> sf; success ss; failure sf; }
+process U { shared o; initial u0; u0 -start-> u1; u1 -o-> u2; u2 -e-> us; u1 -f-> uf; success us; failure uf; }
+";
+
+/// A small deterministic generator (xorshift).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self, n: u64) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0 % n
+    }
+
+    fn expr(&mut self, depth: u32, leaves: &[&str]) -> String {
+        if depth == 0 || self.next(4) == 0 {
+            return leaves[self.next(leaves.len() as u64) as usize].to_owned();
+        }
+        let a = self.expr(depth - 1, leaves);
+        let b = self.expr(depth - 1, leaves);
+        match self.next(9) {
+            0 | 1 => format!("({a} ; {b})"),
+            2 | 3 => format!("({a} || {b})"),
+            4 | 5 => format!("({a} # {b})"),
+            6 => format!("({a} || {b} || {})", self.expr(depth - 1, leaves)),
+            7 => format!("(R<v> : ({b}))"),
+            _ => format!("(R<v> :: ({b}))"),
+        }
+    }
+}
+
+#[test]
+fn hybrid_languages_equal_monolithic_on_random_tasks() {
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let leaves = ["R", "S", "U", "R(1)", "S(2)"];
+    let mut i = 0;
+    while i < 80 {
+        let e = rng.expr(3, &leaves);
+        // Keep the products small enough to explore (and to compile monolithically).
+        if e.matches(['R', 'S', 'U']).count() > 6 {
+            continue;
+        }
+        i += 1;
+        let prog = Program::from_source(&format!("{RSU}\nT := {e};"), "rand.tdl");
+        let errors: Vec<_> = prog.diagnostics().iter().filter(|d| d.is_error()).collect();
+        assert!(errors.is_empty(), "{e}: {errors:?}");
+        let r = std::panic::catch_unwind(|| check_equal(&prog, "T", &opts()));
+        assert!(r.is_ok(), "random task {i}: T := {e};");
+    }
+}
+
+#[test]
+fn hybrid_languages_equal_monolithic_on_prelude_tasks() {
+    let exprs = [
+        "Init ; (Bumper # (Plan<goal> ; (GoTo(goal) # Detect)))",
+        "(GoTo || Detect) # Bumper",
+        "Wait(1) || Wait(2) || Wait(3)",
+        "(Wait || Detect) ; (GoTo # Detect) ; Wait",
+        "Locate<l> : (Servo(l) || Detect) # Bumper",
+        "(Explore || Detect || GoTo) # (Wait ; Bumper)",
+        "Plan<g> :: (GoTo(g) # Detect) || Detect",
+        "LookFor<t> ;; Track(t) || Wait",
+    ];
+    for e in exprs {
+        let prog = Program::from_source(&format!("T := {e};"), "prelude.tdl");
+        assert!(!prog.has_errors(), "{e}");
+        check_equal(&prog, "T", &opts());
+    }
+}
+
+fn config(world: &World, seed: u64, platform_name: &str, agents: &[&str]) -> RunConfig {
+    RunConfig {
+        seed,
+        max_time: 120.0,
+        goal: world.default_goal(),
+        agents: agents
+            .iter()
+            .enumerate()
+            .map(|(i, a)| AgentConfig {
+                name: (*a).into(),
+                platform: platform(platform_name).unwrap(),
+                start: world
+                    .start(a)
+                    .or_else(|| world.starts().get(i).map(|s| s.pose))
+                    .unwrap_or_else(|| world.default_start()),
+            })
+            .collect(),
+        sample_every: 0,
+        ..RunConfig::default()
+    }
+}
+
+fn run_with(
+    prog: &Program,
+    sup: Supervisor,
+    world: &str,
+    seed: u64,
+    platform_name: &str,
+    agents: &[&str],
+) -> RunResult {
+    let world = World::load(root().join("worlds").join(world)).unwrap();
+    let config = config(&world, seed, platform_name, agents);
+    let mut factory = |inst: &Instance| -> Result<Box<dyn Behaviour>, String> {
+        tdlkit_sim::builtin(&inst.process).map_err(|e| e.to_string())
+    };
+    Executor::with_supervisor(prog, sup, world, config, &mut factory)
+        .unwrap()
+        .run()
+}
+
+fn same_runs(file: &str, task: &str, world: &str, platform_name: &str, agents: &[&str]) {
+    let prog = Program::load(root().join(file));
+    assert!(!prog.has_errors());
+    let o = CompileOptions::default();
+    for seed in [1, 2, 3] {
+        let mono = supervise(&prog, Some(task), &o, false).unwrap();
+        assert!(!mono.is_hybrid());
+        let hyb = supervise(&prog, Some(task), &o, true).unwrap();
+        assert!(hyb.is_hybrid());
+        let a = run_with(&prog, mono, world, seed, platform_name, agents);
+        let b = run_with(&prog, hyb, world, seed, platform_name, agents);
+        assert!(a.trace.len() > 3, "{task}: {:?}", a.summary);
+        assert_eq!(a.trace, b.trace, "{task} seed {seed}: traces differ");
+        assert_eq!(a.summary, b.summary, "{task} seed {seed}");
+        let descr = |r: &RunResult| -> Vec<(f64, String, Vec<String>)> {
+            r.supervisor
+                .iter()
+                .map(|(t, _, d, e)| (*t, d.clone(), e.clone()))
+                .collect()
+        };
+        assert_eq!(descr(&a), descr(&b), "{task} seed {seed}: supervisor logs");
+    }
+}
+
+#[test]
+fn agent_runs_identically_hybrid_and_monolithic() {
+    same_runs(
+        "examples/paper.tdl",
+        "Agent",
+        "grasp-lab.toml",
+        "labmate",
+        &["self"],
+    );
+}
+
+#[test]
+fn multiroom_runs_identically_hybrid_and_monolithic() {
+    same_runs(
+        "examples/paper.tdl",
+        "MultiRoom",
+        "aalborg-d1.toml",
+        "robuter",
+        &["self"],
+    );
+}
+
+#[test]
+fn march_and_followme_run_identically_hybrid_and_monolithic() {
+    same_runs(
+        "examples/campaigns.tdl",
+        "March",
+        "grasp-lab.toml",
+        "labmate",
+        &["A", "B"],
+    );
+    same_runs(
+        "examples/campaigns.tdl",
+        "FollowMe",
+        "grasp-lab.toml",
+        "labmate",
+        &["A", "B"],
+    );
+}
+
+fn hundred() -> Program {
+    let leaves: Vec<String> = (1..=100)
+        .map(|i| format!("Wait({}.{})", 1 + i % 3, i % 10))
+        .collect();
+    let src = format!("Many := {};", leaves.join(" || "));
+    let prog = Program::from_source(&src, "many.tdl");
+    assert!(!prog.has_errors());
+    prog
+}
+
+#[test]
+fn hundred_way_parallel_does_not_compile_but_runs_hybrid() {
+    let prog = hundred();
+    let small = CompileOptions {
+        max_states: 200_000,
+        ..CompileOptions::default()
+    };
+    let err = prog.compile(Some("Many"), &small).unwrap_err();
+    assert!(err.iter().any(|d| d.code == "E0020"), "{err:?}");
+    // Falls back to the hybrid form on its own.
+    let sup = supervise(&prog, Some("Many"), &small, false).unwrap();
+    assert!(sup.is_hybrid());
+    assert_eq!(sup.instances().len(), 100);
+    let r = run_with(&prog, sup, "grasp-lab.toml", 7, "labmate", &["self"]);
+    assert_eq!(r.summary.status, "success", "{:?}", r.summary);
+    let starts = r
+        .trace
+        .iter()
+        .filter(|e| e.event.ends_with(".start"))
+        .count();
+    let dones = r
+        .trace
+        .iter()
+        .filter(|e| e.event.ends_with(".done"))
+        .count();
+    assert_eq!((starts, dones), (100, 100));
+    // The last Wait lasts 3.9 s (Wait(3.9) for i = 99 … the longest of 1.x, 2.x, 3.x).
+    assert!(r.summary.sim_time >= 3.9 - 1e-9 && r.summary.sim_time < 4.2);
+    // Every event is an event of the task, named as the compiler names it.
+    assert!(r.trace.iter().all(|e| e.event.starts_with("Wait")));
+}
+
+#[test]
+fn hybrid_own_moves_follow_the_monolithic_priority() {
+    // Three parallel Waits: the starts come out in instance order, as monolithic.
+    let prog = Program::from_source("T := Wait || Wait || (Wait ; Wait);", "p.tdl");
+    let mut mono = supervise(&prog, Some("T"), &opts(), false).unwrap();
+    let mut hyb = supervise(&prog, Some("T"), &opts(), true).unwrap();
+    let name = |s: &Supervisor, e: EventId| s.alphabet().name(e).to_owned();
+    for _ in 0..3 {
+        let (e1, m1) = mono.next_own_move().unwrap();
+        let (e2, m2) = hyb.next_own_move().unwrap();
+        assert_eq!(name(&mono, e1), name(&hyb, e2));
+        mono.take(e1, m1);
+        hyb.take(e2, m2);
+        assert_eq!(mono.describe(), hyb.describe());
+    }
+    assert!(matches!(
+        hyb.next_own_move(),
+        None | Some((_, tdlkit_exec::Move::Hybrid(HybridMove::Event(_))))
+    ));
+    for (i, label) in [(0, "done"), (2, "done"), (1, "done")] {
+        assert_eq!(mono.report(i, label).is_ok(), hyb.report(i, label).is_ok());
+        assert_eq!(mono.describe(), hyb.describe());
+        assert_eq!(mono.status(), hyb.status());
+    }
+}
