@@ -25,7 +25,7 @@ use tdlkit_automata::{EventId, Status};
 use tdlkit_lang::{Instance, ProcessDef, Program};
 use tdlkit_sim::{
     arbitrate, AgentState, Behaviour, Command, KnownMap, Observation, ObstacleMemory, Params,
-    Platform, Pose, RobotId, SensorFrame, Sim, Value, Vec2, World,
+    Platform, Pose, RobotId, SensorFrame, Sim, Step, Value, Vec2, World,
 };
 
 use crate::args::{resolve, Env};
@@ -205,6 +205,8 @@ pub struct Executor {
     samples: Vec<Sample>,
     sup_log: Vec<(f64, u32, String, Vec<String>)>,
     tick_events: Vec<String>,
+    /// The non-empty behaviour steps of the current tick (a buffer kept across ticks).
+    outputs: Vec<(u32, Step, Option<String>)>,
     /// `(supervisor version, state, description)` logged last.
     last_logged: Option<(u64, u32, String)>,
     failure_event: Option<String>,
@@ -366,6 +368,7 @@ impl Executor {
             samples: Vec::new(),
             sup_log: Vec::new(),
             tick_events: Vec::new(),
+            outputs: Vec::new(),
             last_logged: None,
             failure_event: None,
             drivers,
@@ -515,24 +518,52 @@ impl Executor {
         }
     }
 
-    fn frame(&mut self, agent: usize) -> SensorFrame {
-        self.sim.sense(self.agents[agent].robot)
+    /// The frame of `agent` this tick: `None` when none of its behaviours runs; only
+    /// odometry and faults when none of its running behaviours reads the sensors.
+    fn frame(&mut self, agent: usize) -> Option<SensorFrame> {
+        let mut running = false;
+        let mut senses = false;
+        for s in &self.slots {
+            if s.running && s.agent == agent {
+                running = true;
+                if s.behaviour.senses() {
+                    senses = true;
+                    break;
+                }
+            }
+        }
+        let robot = self.agents[agent].robot;
+        match (running, senses) {
+            (false, _) => None,
+            (true, true) => Some(self.sim.sense(robot)),
+            (true, false) => Some(self.sim.proprioception(robot)),
+        }
     }
 
     /// Steps 2–5 of one tick.
     fn step_world(&mut self) {
         let dt = self.config.dt;
         let n_agents = self.agents.len();
-        let frames: Vec<Option<SensorFrame>> = (0..n_agents)
-            .map(|a| {
-                self.slots
-                    .iter()
-                    .any(|s| s.running && s.agent == a)
-                    .then(|| self.frame(a))
-            })
-            .collect();
-        let all_agents: Vec<AgentState> = self.sim.agents();
-        let mut outputs = Vec::new();
+        let frames: Vec<Option<SensorFrame>> = (0..n_agents).map(|a| self.frame(a)).collect();
+        // The other agents as each robot sees them (none with a single robot).
+        let others: Vec<Vec<AgentState>> = if n_agents > 1 {
+            let all_agents = self.sim.agents();
+            (0..n_agents)
+                .map(|a| {
+                    all_agents
+                        .iter()
+                        .filter(|s| s.name != self.agents[a].name)
+                        .cloned()
+                        .collect()
+                })
+                .collect()
+        } else {
+            vec![Vec::new()]
+        };
+        // Only steps that do something are kept (an empty step without a fault has no
+        // effect below), in a buffer reused from tick to tick.
+        let mut outputs = std::mem::take(&mut self.outputs);
+        outputs.clear();
         for i in 0..self.slots.len() {
             if !self.slots[i].running {
                 continue;
@@ -541,24 +572,21 @@ impl Executor {
             let Some(frame) = frames[a].as_ref() else {
                 continue;
             };
-            let others: Vec<AgentState> = all_agents
-                .iter()
-                .filter(|s| s.name != self.agents[a].name)
-                .cloned()
-                .collect();
             let obs = Observation {
                 frame,
                 platform: self.sim.robot(self.agents[a].robot).platform(),
                 map: &self.map,
                 obstacles: &self.agents[a].memory,
-                agents: &others,
+                agents: &others[a],
             };
             let step = self.slots[i].behaviour.step(&obs, dt);
             let fault = self.slots[i].behaviour.fault();
-            outputs.push((i as u32, step, fault));
+            if fault.is_some() || step != Step::default() {
+                outputs.push((i as u32, step, fault));
+            }
         }
         let mut commands: Vec<Vec<(Command, String)>> = vec![Vec::new(); n_agents];
-        for (i, step, fault) in outputs {
+        for (i, step, fault) in outputs.drain(..) {
             if !self.slots[i as usize].running {
                 continue; // interrupted earlier this tick: its output is void
             }
@@ -628,6 +656,7 @@ impl Executor {
                 }
             }
         }
+        self.outputs = outputs;
         for (a, cmds) in commands.into_iter().enumerate() {
             let winner = arbitrate(cmds.iter().map(|(c, _)| *c));
             self.drivers[a] = cmds

@@ -621,6 +621,26 @@ impl Sim {
         self.robots[i].rng_sonar = rng;
     }
 
+    /// What robot `id` knows without its exteroceptive sensors: time, odometry, measured
+    /// speed and turn rate, faults; no sonar, stereo, bumper, doors or landmarks. Draws no
+    /// noise (the sensor random streams are untouched).
+    pub fn proprioception(&self, id: RobotId) -> SensorFrame {
+        let r = &self.robots[id.0 as usize];
+        SensorFrame {
+            time: self.time,
+            odom: r.odom,
+            speed: r.v,
+            turn_rate: r.w,
+            sonar: Vec::new(),
+            stereo: Vec::new(),
+            bumper: false,
+            doors: Vec::new(),
+            landmarks: Vec::new(),
+            drive_fault: r.faults.drive,
+            sensor_fault: r.faults.sensors,
+        }
+    }
+
     /// Everything robot `id` senses now (sonar, stereo, bumper, doors, landmarks) and its
     /// odometry.
     pub fn sense(&mut self, id: RobotId) -> SensorFrame {

@@ -295,6 +295,14 @@ pub trait Behaviour: Send + fmt::Debug {
     fn fault(&mut self) -> Option<String> {
         None
     }
+
+    /// Whether it reads the exteroceptive sensors (sonar, stereo, bumper, doors,
+    /// landmarks). Default `true`. When every running behaviour of a robot says `false`,
+    /// the executor skips the robot's sensing for the tick ([`crate::Sim::proprioception`]:
+    /// time, odometry, speed and faults only, no sensor noise drawn).
+    fn senses(&self) -> bool {
+        true
+    }
 }
 
 /// The error of making or starting a behaviour.

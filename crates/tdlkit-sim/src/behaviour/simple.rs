@@ -286,4 +286,7 @@ impl Behaviour for Wait {
     fn stop(&mut self) {
         self.running = false;
     }
+    fn senses(&self) -> bool {
+        false
+    }
 }
