@@ -13,7 +13,7 @@ import tdlkit
 from tdlkit import automata as A
 from tdlkit.behaviour import Behaviour, Observation, Step
 from tdlkit.cli import main
-from tdlkit.errors import RunError, WorldError
+from tdlkit.errors import RunError, TdlCheckError, WorldError
 from tdlkit.run import run
 from tdlkit.runlog import read_topics
 
@@ -238,3 +238,28 @@ def test_run_trace_events_are_compile_json_names() -> None:
     r = run(PAPER, "MultiRoom", world="aalborg-d1", platform="robuter", seed=0, max_time=60)
     assert {e["event"] for e in r.trace if e["kind"] != "unexpected"} <= names
     assert A.is_nonblocking(A.trim(tdlkit.load(PAPER).task("Agent").compile().automaton))
+
+
+def test_hybrid_run_is_byte_identical_to_the_monolithic_one() -> None:
+    mono = run(PAPER, "Agent", world="grasp-lab", seed=3, max_time=120)
+    hyb = run(PAPER, "Agent", world="grasp-lab", seed=3, max_time=120, hybrid=True)
+    assert hyb.trace_jsonl() == mono.trace_jsonl()
+    assert hyb.summary == mono.summary and hyb.samples == mono.samples
+    assert [s[2:] for s in hyb.supervisor] == [s[2:] for s in mono.supervisor]
+
+
+def test_a_hundred_parallel_waits_run_hybrid_tick_by_tick() -> None:
+    leaves = " || ".join(f"Wait({1 + i % 3})" for i in range(100))
+    prog = tdlkit.parse(f"Many := {leaves};", "many.tdl")
+    with pytest.raises(TdlCheckError):
+        prog.task("Many").compile(max_states=100_000)
+    runner = tdlkit._core.Runner(
+        prog._inner, "Many", str(ROOT / "worlds" / "grasp-lab.toml"), "labmate"
+    )
+    assert runner.hybrid
+    ticks = 0
+    while not runner.tick():
+        ticks += 1
+    assert 30 <= ticks <= 32
+    summary = json.loads(runner.finish())["summary"]
+    assert summary["status"] == "success" and summary["events"] == 200

@@ -281,6 +281,12 @@ def _floats(text: str | None, n: tuple[int, ...], what: str) -> list[float] | No
     default=None,
     help="A supervisor JSON from `tdl synth -o` to run beside the task.",
 )
+@click.option(
+    "--hybrid",
+    is_flag=True,
+    help="Interpret the task's operators on the fly instead of compiling it whole "
+    "(automatic when the automaton exceeds the state limit).",
+)
 def run(
     file: str,
     task: str | None,
@@ -297,6 +303,7 @@ def run(
     out: str | None,
     no_figure: bool,
     supervisor_path: str | None,
+    hybrid: bool,
 ) -> None:
     """Run a task on a simulated robot; write summary, trace, MCAP log and figure."""
     from tdlkit.run import run as run_task
@@ -338,6 +345,7 @@ def run(
             behaviours=_load_behaviours(behaviour_specs),
             progress=progress,
             supervisor=guard,
+            hybrid=hybrid,
         )
     except TdlError as exc:
         _report_tdl_error(exc)

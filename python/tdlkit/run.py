@@ -178,6 +178,7 @@ def run(
     progress: Callable[[float, str], None] | None = None,
     progress_every: float = 5.0,
     supervisor: Automaton | None = None,
+    hybrid: bool = False,
 ) -> Run:
     """Runs ``task`` of a TDL file (or program) in ``world`` on ``platform``.
 
@@ -191,6 +192,12 @@ def run(
     is issued only when it enables it.
 
     ``progress(sim_time, state)`` is called every ``progress_every`` simulated seconds.
+
+    ``hybrid=True`` runs the task as a hybrid supervisor: its ``;``, ``:``, ``||`` and ``#``
+    are interpreted on the fly over small compiled parts (modular supervision), with the
+    same events, priorities and traces as the compiled automaton. A task whose automaton
+    exceeds the state limit (``E0020``, e.g. 100 behaviours in parallel) runs that way
+    anyway.
     """
     program = source if isinstance(source, Program) else load(source)
     wpath = world_path(world)
@@ -213,6 +220,7 @@ def run(
         behaviours=adapters(behaviours) if behaviours else None,
         sample_every=sample_every,
         supervisor=supervisor._inner if supervisor is not None else None,
+        hybrid=hybrid,
     )
     step = max(dt, progress_every) if progress is not None else max_time
     t = 0.0

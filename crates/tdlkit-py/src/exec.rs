@@ -13,7 +13,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use tdlkit_exec::{AgentConfig, Executor, RunConfig};
+use tdlkit_exec::{AgentConfig, Executor, RunConfig, Supervisor};
 use tdlkit_lang::{CompileOptions, Instance};
 use tdlkit_sim::{
     platform, Behaviour, Command, Observation, Params, Pose, Shape, Step, Value, Vec2, World,
@@ -347,7 +347,7 @@ impl PyRunner {
     #[pyo3(signature = (program, task, world, platform_name, *, start=None, agents=Vec::new(), seed=0,
                     dt=0.1, max_time=600.0, strict=false, goal=None, params=Vec::new(), copies=3,
                     behaviours=None, sample_every=1, world_source=None, overrides=Vec::new(),
-                    compiled=None, supervisor=None))]
+                    compiled=None, supervisor=None, hybrid=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -370,6 +370,7 @@ impl PyRunner {
         overrides: Vec<(String, f64)>,
         compiled: Option<PyRef<'_, crate::lang::PyCompiled>>,
         supervisor: Option<PyRef<'_, crate::PyAutomaton>>,
+        hybrid: bool,
     ) -> PyResult<Self> {
         let prog = program.inner();
         if prog.has_errors() {
@@ -385,11 +386,12 @@ impl PyRunner {
             copies,
             ..CompileOptions::default()
         };
-        let compiled = match compiled {
+        // The monolithic automaton, or (asked for, or when it is too large) the hybrid
+        // supervisor that interprets the task's operators on the fly.
+        let sup = match compiled {
             // A campaign compiles once per worker and reuses the supervisor.
-            Some(c) => c.inner().clone(),
-            None => prog
-                .compile(task.as_deref(), &opts)
+            Some(c) if !hybrid => Supervisor::new(c.inner().clone()),
+            _ => tdlkit_exec::supervise(prog, task.as_deref(), &opts, hybrid)
                 .map_err(|d| diagnostics_error(py, &d, prog.sources()))?,
         };
         let world = match world_source {
@@ -408,10 +410,10 @@ impl PyRunner {
         // The robots: the default agent first (with `start`), then every other agent the task
         // names, each on `platform_name` at its world start unless `agents` says otherwise.
         let mut wanted: Vec<AgentSpec> = Vec::new();
-        if compiled.instances.iter().any(|i| i.agent == "self") {
+        if sup.instances().iter().any(|i| i.agent == "self") {
             wanted.push(("self".to_owned(), None, None));
         }
-        for inst in &compiled.instances {
+        for inst in sup.instances() {
             if !wanted.iter().any(|(n, _, _)| *n == inst.agent) {
                 wanted.push((inst.agent.clone(), None, None));
             }
@@ -499,7 +501,7 @@ impl PyRunner {
             }
             tdlkit_sim::builtin(&inst.process).map_err(|e| format!("{}: {e}", inst.name))
         };
-        let exec = Executor::new(prog, compiled, world, config, &mut factory)
+        let exec = Executor::with_supervisor(prog, sup, world, config, &mut factory)
             .map_err(|e| raise(py, "RunError", e.0, None, None, None))?;
         let mut exec = exec;
         if let Some(sup) = supervisor {
@@ -519,6 +521,24 @@ impl PyRunner {
             .as_mut()
             .ok_or_else(|| PyValueError::new_err("the run is finished"))?;
         Ok(py.allow_threads(|| exec.advance(until)))
+    }
+
+    /// One tick (without releasing the GIL: a tick is a few microseconds); returns whether
+    /// the run ended.
+    fn tick(&self) -> PyResult<bool> {
+        let mut guard = self.exec.lock().unwrap_or_else(|e| e.into_inner());
+        let exec = guard
+            .as_mut()
+            .ok_or_else(|| PyValueError::new_err("the run is finished"))?;
+        Ok(exec.tick())
+    }
+
+    /// Whether the run interprets the task as a hybrid supervisor (operators on the fly)
+    /// rather than its monolithic automaton.
+    #[getter]
+    fn hybrid(&self) -> bool {
+        let guard = self.exec.lock().unwrap_or_else(|e| e.into_inner());
+        guard.as_ref().is_some_and(|e| e.supervisor().is_hybrid())
     }
 
     /// Simulated seconds so far.
