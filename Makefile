@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.deps-stamp
 
-.PHONY: test demo develop lint rust-test py-test fuzz bench clean
+.PHONY: test demo develop lint rust-test py-test fuzz bench bench-exec clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -43,6 +43,11 @@ fuzz: develop
 
 bench: develop
 	$(PY) bench/bench_automata.py --write docs/benchmarks.md
+
+# The executor against py_trees (installs the pinned py_trees into the venv first).
+bench-exec: develop
+	$(PY) -m pip install -q "py_trees==2.6.0"
+	$(PY) bench/bench_exec.py --write docs/benchmarks.md
 
 clean:
 	rm -rf $(VENV) target
