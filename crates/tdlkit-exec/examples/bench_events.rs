@@ -132,7 +132,16 @@ fn main() {
         let run = ex.run();
         let probe = supervise(prog, Some(task), &CompileOptions::default(), hybrid).unwrap();
         let steps = script(&probe, &run);
-        let make = || supervise(prog, Some(task), &CompileOptions::default(), hybrid).unwrap();
+        // Fresh supervisors from a copy of the compiled task (compiling is not timed, and
+        // copying is much cheaper than compiling again).
+        let opts = CompileOptions::default();
+        let compiled = (!hybrid).then(|| prog.compile(Some(task), &opts).unwrap());
+        let split = hybrid.then(|| prog.compile_hybrid(Some(task), &opts).unwrap());
+        let make = || match (&compiled, &split) {
+            (Some(c), _) => Supervisor::new(c.clone()),
+            (_, Some(h)) => Supervisor::hybrid(h.clone()),
+            _ => unreachable!(),
+        };
         let (events, ns) = replay(&make, &steps, min_events);
         println!(
             "{{\"bench\": \"events\", \"task\": \"{task}\", \"form\": \"{}\", \"status\": \"{}\", \"trace\": {}, \"events\": {events}, \"ns_per_event\": {ns:.1}}}",
