@@ -263,3 +263,15 @@ def test_a_hundred_parallel_waits_run_hybrid_tick_by_tick() -> None:
     assert 30 <= ticks <= 32
     summary = json.loads(runner.finish())["summary"]
     assert summary["status"] == "success" and summary["events"] == 200
+
+
+def test_cli_run_hybrid_writes_the_same_trace(tmp_path: Path) -> None:
+    outs = []
+    for extra in ([], ["--hybrid"]):
+        out = tmp_path / ("h" if extra else "m")
+        args = ["run", str(PAPER), "--task", "Agent", "--world", "grasp-lab", "--seed", "4"]
+        args += ["--max-time", "60", "--no-figure", "--out", str(out), *extra]
+        res = CliRunner().invoke(main, args)
+        assert res.exit_code == 0, res.output
+        outs.append((out / "trace.jsonl").read_text())
+    assert outs[0] == outs[1] and outs[0]
