@@ -15,8 +15,11 @@
 //! - `#`: as `||` over live pairs; the first operand to end ends the node with its status
 //!   (both at once: `success` iff both), interrupting the other.
 //!
-//! Nondeterminism inside a part is resolved as the monolithic supervisor resolves it: the
-//! smallest target. ε-moves are taken in preorder of the tree (leftmost first).
+//! Where a part is nondeterministic on an event, [`HybridState::fire`] takes its smallest
+//! target (the monolithic supervisor takes the smallest product state; for deterministic
+//! processes, the prelude's among them, the two are the same move);
+//! [`HybridState::successors`] lists every choice. ε-moves are taken in preorder of the tree
+//! (leftmost node first; a part's ε-edges smallest target first).
 //!
 //! Cost: an event that only one part has (every local event) is checked and taken at that
 //! part in `O(log d)`, and propagates upwards only while statuses change; a shared event
@@ -65,6 +68,14 @@ impl PartRt {
         let row = self.row(q);
         let i = row.partition_point(|&(x, _)| x < e);
         row.get(i).filter(|&&(x, _)| x == e).map(|&(_, t)| t)
+    }
+
+    /// The targets of `e` from `q`, smallest first.
+    fn targets(&self, q: u32, e: u32) -> &[(u32, u32)] {
+        let row = self.row(q);
+        let i = row.partition_point(|&(x, _)| x < e);
+        let j = i + row[i..].partition_point(|&(x, _)| x == e);
+        &row[i..j]
     }
 }
 
@@ -445,18 +456,25 @@ impl HybridState {
         }
     }
 
-    /// Takes `e` at node `n` (`can(n, e)` holds).
-    fn apply(&mut self, n: u32, e: u32) {
+    /// Takes `e` at node `n` (`can(n, e)` holds); at a part with several targets,
+    /// `pick(k)` chooses one of the `k` (0: the smallest).
+    fn apply<F: FnMut(usize) -> usize>(&mut self, n: u32, e: u32, pick: &mut F) {
         let i = n as usize;
         match self.t.kind[i] {
             Kind::Part => {
-                if let Some(t) = self.t.part_rt(n).target(self.q[i], e) {
+                let ts = self.t.part_rt(n).targets(self.q[i], e);
+                let t = match ts.len() {
+                    0 => None,
+                    1 => Some(ts[0].1),
+                    k => ts.get(pick(k)).map(|&(_, t)| t),
+                };
+                if let Some(t) = t {
                     self.q[i] = t;
                 }
             }
             Kind::Seq | Kind::Cond => {
                 let c = self.t.kids[i][self.q[i] as usize];
-                self.apply(c, e);
+                self.apply(c, e, pick);
             }
             Kind::Par | Kind::Dis => {
                 let (l, r) = (self.t.kids[i][0], self.t.kids[i][1]);
@@ -464,16 +482,16 @@ impl HybridState {
                 let rl = self.t.has(r, e) && self.status_of(r).is_none();
                 let moved = match (ll, rl) {
                     (true, true) => {
-                        self.apply(l, e);
-                        self.apply(r, e);
+                        self.apply(l, e, pick);
+                        self.apply(r, e, pick);
                         2
                     }
                     (true, false) => {
-                        self.apply(l, e);
+                        self.apply(l, e, pick);
                         0
                     }
                     _ => {
-                        self.apply(r, e);
+                        self.apply(r, e, pick);
                         1
                     }
                 };
@@ -502,13 +520,60 @@ impl HybridState {
             return false;
         }
         match self.t.event_part[e.index()] {
-            MULTI => self.apply(0, e.0),
+            MULTI => self.apply(0, e.0, &mut |_| 0),
             p => {
-                self.apply(p, e.0);
+                self.apply(p, e.0, &mut |_| 0);
                 self.propagate_up(p);
             }
         }
         true
+    }
+
+    /// Every state `e` leads to (one per choice of target in each part that moves, where
+    /// a part is nondeterministic); empty if `e` is not enabled. [`HybridState::fire`]
+    /// takes the first.
+    pub fn successors(&self, e: EventId) -> Vec<HybridState> {
+        let mut out = Vec::new();
+        if !self.enables(e) {
+            return out;
+        }
+        // Depth-first over the choices: `picks[i]` of `counts[i]` at the i-th choice point.
+        let mut picks: Vec<usize> = Vec::new();
+        let mut counts: Vec<usize> = Vec::new();
+        loop {
+            let mut s = self.clone();
+            let mut pos = 0usize;
+            let mut pick = |k: usize| {
+                if pos == picks.len() {
+                    picks.push(0);
+                    counts.push(k);
+                }
+                let c = picks[pos];
+                pos += 1;
+                c
+            };
+            match self.t.event_part[e.index()] {
+                MULTI => s.apply(0, e.0, &mut pick),
+                p => {
+                    s.apply(p, e.0, &mut pick);
+                    s.propagate_up(p);
+                }
+            }
+            out.push(s);
+            loop {
+                match picks.last_mut() {
+                    None => return out,
+                    Some(c) => {
+                        *c += 1;
+                        if *c < *counts.last().expect("as many counts as picks") {
+                            break;
+                        }
+                        picks.pop();
+                        counts.pop();
+                    }
+                }
+            }
+        }
     }
 
     /// Every ε-move enabled now, in preorder (each ε edge of a part separately).

@@ -55,11 +55,15 @@ fn explore(prog: &Program, task: &str, opts: &CompileOptions) -> [Automaton; 3] 
             succ.push((EventId::EPSILON, t));
         }
         for (e, _) in alphabet.iter() {
-            if s.enables(e) {
+            let all = s.successors(e);
+            assert_eq!(s.enables(e), !all.is_empty());
+            if let Some(first) = all.first() {
+                // The executor's choice is the first successor.
                 let mut t = s.clone();
                 assert!(t.fire(e));
-                succ.push((e, t));
+                assert_eq!(t.key(), first.key());
             }
+            succ.extend(all.into_iter().map(|t| (e, t)));
         }
         if s.status().is_some() {
             assert!(succ.is_empty(), "{task}: a final hybrid state moves");
@@ -180,6 +184,64 @@ fn hybrid_languages_equal_monolithic_on_random_tasks() {
         assert!(errors.is_empty(), "{e}: {errors:?}");
         let r = std::panic::catch_unwind(|| check_equal(&prog, "T", &opts()));
         assert!(r.is_ok(), "random task {i}: T := {e};");
+    }
+}
+
+/// A random elementary process `name`: states q0 (running) … qn over `a`, `b`, shared
+/// `o` and ε, possibly nondeterministic; the last state is a failure (as the compiler's
+/// operator laws generate them).
+fn random_process(rng: &mut Rng, name: &str) -> String {
+    let n = 2 + rng.next(3) as usize;
+    let mut st = vec![0u64; n];
+    for s in st.iter_mut().take(n - 1).skip(1) {
+        *s = rng.next(3);
+    }
+    st[n - 1] = 2;
+    let mut body = format!("process {name}(x = 0) {{ shared o; events a, b; initial q0; ");
+    body.push_str(&format!("q0 -b-> q{}; ", n - 1));
+    for _ in 0..1 + rng.next(6) {
+        let (from, e, to) = (
+            rng.next(n as u64) as usize,
+            rng.next(4) as usize,
+            rng.next(n as u64),
+        );
+        if st[from] == 0 {
+            let ev = ["a", "b", "o", "eps"][e];
+            body.push_str(&format!("q{from} -{ev}-> q{to}; "));
+        }
+    }
+    for (i, s) in st.iter().enumerate() {
+        match s {
+            1 => body.push_str(&format!("success q{i}; ")),
+            2 => body.push_str(&format!("failure q{i}; ")),
+            _ => {}
+        }
+    }
+    body.push('}');
+    body
+}
+
+#[test]
+fn hybrid_languages_equal_monolithic_on_random_nondeterministic_processes() {
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let mut i = 0;
+    while i < 120 {
+        let procs: Vec<String> = ["P", "Q", "V"]
+            .iter()
+            .map(|n| random_process(&mut rng, n))
+            .collect();
+        let e = rng.expr(3, &["P", "Q", "V", "P(1)", "Q(2)"]);
+        if e.matches(['P', 'Q', 'V']).count() > 5 {
+            continue;
+        }
+        i += 1;
+        // `R<v>` in the generated expressions needs an `R`.
+        let src = format!("{}\n{RSU}\nT := {e};", procs.join("\n"));
+        let prog = Program::from_source(&src, "nd.tdl");
+        let errors: Vec<_> = prog.diagnostics().iter().filter(|d| d.is_error()).collect();
+        assert!(errors.is_empty(), "{src}: {errors:?}");
+        let r = std::panic::catch_unwind(|| check_equal(&prog, "T", &opts()));
+        assert!(r.is_ok(), "random task {i}:\n{src}");
     }
 }
 
