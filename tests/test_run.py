@@ -14,7 +14,7 @@ import tdlkit
 from tdlkit import automata as A
 from tdlkit.behaviour import Behaviour, Observation, Step
 from tdlkit.cli import main
-from tdlkit.errors import RunError, WorldError
+from tdlkit.errors import RunError, TdlCheckError, WorldError
 from tdlkit.run import run
 from tdlkit.runlog import read_topics
 
@@ -292,3 +292,40 @@ def test_behaviour_options_are_run_parameters() -> None:
     assert bad.status == "failure"
     notes = [str(e.get("note") or "") for e in bad.trace]
     assert any("distance" in n and "expected a number" in n for n in notes), notes
+
+
+def test_hybrid_run_is_byte_identical_to_the_monolithic_one() -> None:
+    mono = run(PAPER, "Agent", world="grasp-lab", seed=3, max_time=120)
+    hyb = run(PAPER, "Agent", world="grasp-lab", seed=3, max_time=120, hybrid=True)
+    assert hyb.trace_jsonl() == mono.trace_jsonl()
+    assert hyb.summary == mono.summary and hyb.samples == mono.samples
+    assert [s[2:] for s in hyb.supervisor] == [s[2:] for s in mono.supervisor]
+
+
+def test_a_hundred_parallel_waits_run_hybrid_tick_by_tick() -> None:
+    leaves = " || ".join(f"Wait({1 + i % 3})" for i in range(100))
+    prog = tdlkit.parse(f"Many := {leaves};", "many.tdl")
+    with pytest.raises(TdlCheckError):
+        prog.task("Many").compile(max_states=100_000)
+    runner = tdlkit._core.Runner(
+        prog._inner, "Many", str(ROOT / "worlds" / "grasp-lab.toml"), "labmate"
+    )
+    assert runner.hybrid
+    ticks = 0
+    while not runner.tick():
+        ticks += 1
+    assert 30 <= ticks <= 32
+    summary = json.loads(runner.finish())["summary"]
+    assert summary["status"] == "success" and summary["events"] == 200
+
+
+def test_cli_run_hybrid_writes_the_same_trace(tmp_path: Path) -> None:
+    outs = []
+    for extra in ([], ["--hybrid"]):
+        out = tmp_path / ("h" if extra else "m")
+        args = ["run", str(PAPER), "--task", "Agent", "--world", "grasp-lab", "--seed", "4"]
+        args += ["--max-time", "60", "--no-figure", "--out", str(out), *extra]
+        res = CliRunner().invoke(main, args)
+        assert res.exit_code == 0, res.output
+        outs.append((out / "trace.jsonl").read_text())
+    assert outs[0] == outs[1] and outs[0]

@@ -25,7 +25,7 @@ use tdlkit_automata::{EventId, Status};
 use tdlkit_lang::{Instance, ProcessDef, Program};
 use tdlkit_sim::{
     arbitrate, AgentState, Behaviour, Command, KnownMap, Observation, ObstacleMemory, Params,
-    Platform, Pose, RobotId, SensorFrame, Sim, Value, Vec2, World,
+    Platform, Pose, RobotId, SensorFrame, Sim, Step, Value, Vec2, World,
 };
 
 use crate::args::{resolve, Env};
@@ -205,6 +205,10 @@ pub struct Executor {
     samples: Vec<Sample>,
     sup_log: Vec<(f64, u32, String, Vec<String>)>,
     tick_events: Vec<String>,
+    /// The non-empty behaviour steps of the current tick (a buffer kept across ticks).
+    outputs: Vec<(u32, Step, Option<String>)>,
+    /// `(supervisor version, state, description)` logged last.
+    last_logged: Option<(u64, u32, String)>,
     failure_event: Option<String>,
     drivers: Vec<String>,
     ended: Option<String>,
@@ -254,6 +258,21 @@ impl Executor {
         config: RunConfig,
         factory: &mut Factory<'_>,
     ) -> Result<Executor, StartError> {
+        Executor::with_supervisor(program, Supervisor::new(compiled), world, config, factory)
+    }
+
+    /// Prepares a run of a task's supervisor, monolithic or hybrid (see
+    /// [`crate::supervise`]).
+    ///
+    /// # Errors
+    /// As [`Executor::new`].
+    pub fn with_supervisor(
+        program: &Program,
+        sup: Supervisor,
+        world: World,
+        config: RunConfig,
+        factory: &mut Factory<'_>,
+    ) -> Result<Executor, StartError> {
         if config.agents.is_empty() {
             return Err(StartError("no robot to run on".into()));
         }
@@ -276,7 +295,7 @@ impl Executor {
             });
         }
         let mut slots = Vec::new();
-        for inst in &compiled.instances {
+        for inst in sup.instances() {
             let agent = if inst.agent == "self" {
                 0
             } else {
@@ -338,7 +357,7 @@ impl Executor {
         let env = Env::new(params);
         let drivers = vec![String::new(); agents.len()];
         Ok(Executor {
-            sup: Supervisor::new(compiled),
+            sup,
             sim,
             map,
             agents,
@@ -349,6 +368,8 @@ impl Executor {
             samples: Vec::new(),
             sup_log: Vec::new(),
             tick_events: Vec::new(),
+            outputs: Vec::new(),
+            last_logged: None,
             failure_event: None,
             drivers,
             ended: None,
@@ -379,7 +400,7 @@ impl Executor {
     }
 
     fn record(&mut self, event: EventId, kind: Kind, instance: Option<u32>, note: Option<String>) {
-        let name = self.sup.automaton().alphabet().name(event).to_owned();
+        let name = self.sup.alphabet().name(event).to_owned();
         self.record_named(name, kind, instance, note);
     }
 
@@ -390,7 +411,7 @@ impl Executor {
         instance: Option<u32>,
         note: Option<String>,
     ) {
-        let inst = instance.map(|i| self.sup.compiled().instances[i as usize].name.clone());
+        let inst = instance.map(|i| self.sup.instances()[i as usize].name.clone());
         self.tick_events.push(name.clone());
         self.trace.push(TraceEntry {
             t: self.now(),
@@ -403,11 +424,7 @@ impl Executor {
 
     /// The local state of instance `i` now, if it is live.
     fn local_state(&self, i: u32) -> Option<u32> {
-        self.sup
-            .active()
-            .iter()
-            .find(|a| a.instance == i)
-            .map(|a| a.state)
+        self.sup.local_state(i)
     }
 
     /// Stops instances that left their running states.
@@ -425,7 +442,7 @@ impl Executor {
     }
 
     fn start_instance(&mut self, i: u32) {
-        let inst = self.sup.compiled().instances[i as usize].clone();
+        let inst = self.sup.instances()[i as usize].clone();
         let mut params = Params::new();
         for a in &inst.args {
             params.push(None, resolve(a, &self.env, self.sim.world()));
@@ -474,14 +491,14 @@ impl Executor {
         self.slots[i as usize].behaviour.stop();
         self.slots[i as usize].running = false;
         match label.and_then(|l| self.sup.lookup(i, &l)) {
-            Some(e) if self.sup.enabled(e).is_some() => {
+            Some(e) if self.sup.enabled(e) => {
                 let _ = self.sup.fire(e);
-                self.failure_event = Some(self.sup.automaton().alphabet().name(e).to_owned());
+                self.failure_event = Some(self.sup.alphabet().name(e).to_owned());
                 self.record(e, Kind::Uncontrollable, Some(i), Some(note));
                 self.sync();
             }
             _ => {
-                let name = format!("{}.error", self.sup.compiled().instances[i as usize].name);
+                let name = format!("{}.error", self.sup.instances()[i as usize].name);
                 self.record_named(name, Kind::Unexpected, Some(i), Some(note));
                 if self.config.strict {
                     self.ended = Some("failure".into());
@@ -500,8 +517,8 @@ impl Executor {
             if !e.is_epsilon() {
                 let owner = self.sup.owner(e);
                 self.record(e, Kind::Controllable, owner, None);
-                let label = self.sup.automaton().alphabet().info(e).label.clone();
-                if let (Some(i), Some("start")) = (owner, label.as_deref()) {
+                let is_start = self.sup.alphabet().info(e).label.as_deref() == Some("start");
+                if let (Some(i), true) = (owner, is_start) {
                     self.sync();
                     self.start_instance(i);
                     continue;
@@ -511,24 +528,52 @@ impl Executor {
         }
     }
 
-    fn frame(&mut self, agent: usize) -> SensorFrame {
-        self.sim.sense(self.agents[agent].robot)
+    /// The frame of `agent` this tick: `None` when none of its behaviours runs; only
+    /// odometry and faults when none of its running behaviours reads the sensors.
+    fn frame(&mut self, agent: usize) -> Option<SensorFrame> {
+        let mut running = false;
+        let mut senses = false;
+        for s in &self.slots {
+            if s.running && s.agent == agent {
+                running = true;
+                if s.behaviour.senses() {
+                    senses = true;
+                    break;
+                }
+            }
+        }
+        let robot = self.agents[agent].robot;
+        match (running, senses) {
+            (false, _) => None,
+            (true, true) => Some(self.sim.sense(robot)),
+            (true, false) => Some(self.sim.proprioception(robot)),
+        }
     }
 
     /// Steps 2–5 of one tick.
     fn step_world(&mut self) {
         let dt = self.config.dt;
         let n_agents = self.agents.len();
-        let frames: Vec<Option<SensorFrame>> = (0..n_agents)
-            .map(|a| {
-                self.slots
-                    .iter()
-                    .any(|s| s.running && s.agent == a)
-                    .then(|| self.frame(a))
-            })
-            .collect();
-        let all_agents: Vec<AgentState> = self.sim.agents();
-        let mut outputs = Vec::new();
+        let frames: Vec<Option<SensorFrame>> = (0..n_agents).map(|a| self.frame(a)).collect();
+        // The other agents as each robot sees them (none with a single robot).
+        let others: Vec<Vec<AgentState>> = if n_agents > 1 {
+            let all_agents = self.sim.agents();
+            (0..n_agents)
+                .map(|a| {
+                    all_agents
+                        .iter()
+                        .filter(|s| s.name != self.agents[a].name)
+                        .cloned()
+                        .collect()
+                })
+                .collect()
+        } else {
+            vec![Vec::new()]
+        };
+        // Only steps that do something are kept (an empty step without a fault has no
+        // effect below), in a buffer reused from tick to tick.
+        let mut outputs = std::mem::take(&mut self.outputs);
+        outputs.clear();
         for i in 0..self.slots.len() {
             if !self.slots[i].running {
                 continue;
@@ -537,24 +582,21 @@ impl Executor {
             let Some(frame) = frames[a].as_ref() else {
                 continue;
             };
-            let others: Vec<AgentState> = all_agents
-                .iter()
-                .filter(|s| s.name != self.agents[a].name)
-                .cloned()
-                .collect();
             let obs = Observation {
                 frame,
                 platform: self.sim.robot(self.agents[a].robot).platform(),
                 map: &self.map,
                 obstacles: &self.agents[a].memory,
-                agents: &others,
+                agents: &others[a],
             };
             let step = self.slots[i].behaviour.step(&obs, dt);
             let fault = self.slots[i].behaviour.fault();
-            outputs.push((i as u32, step, fault));
+            if fault.is_some() || step != Step::default() {
+                outputs.push((i as u32, step, fault));
+            }
         }
         let mut commands: Vec<Vec<(Command, String)>> = vec![Vec::new(); n_agents];
-        for (i, step, fault) in outputs {
+        for (i, step, fault) in outputs.drain(..) {
             if !self.slots[i as usize].running {
                 continue; // interrupted earlier this tick: its output is void
             }
@@ -575,7 +617,7 @@ impl Executor {
                 self.sim.reset_odometry(self.agents[a].robot, p);
             }
             if let Some(c) = step.command {
-                let process = self.sup.compiled().instances[i as usize].process.clone();
+                let process = self.sup.instances()[i as usize].process.clone();
                 commands[a].push((c, process));
             }
             for label in &step.events {
@@ -595,15 +637,14 @@ impl Executor {
                         self.record(e, Kind::Uncontrollable, Some(i), step.note.clone());
                         match target_status.flatten() {
                             Some(Status::Success) => {
-                                let binds = self.sup.compiled().instances[i as usize].binds.clone();
+                                let binds = self.sup.instances()[i as usize].binds.clone();
                                 for (k, name) in binds.iter().enumerate() {
                                     let v = step.values.get(k).cloned().unwrap_or(Value::None);
                                     self.env.bind(name, v);
                                 }
                             }
                             Some(Status::Failure) => {
-                                self.failure_event =
-                                    Some(self.sup.automaton().alphabet().name(e).to_owned());
+                                self.failure_event = Some(self.sup.alphabet().name(e).to_owned());
                             }
                             _ => {}
                         }
@@ -611,14 +652,9 @@ impl Executor {
                     }
                     Err(refusal) => {
                         let name = match refusal {
-                            Refusal::NotEnabled(e) => {
-                                self.sup.automaton().alphabet().name(e).to_owned()
-                            }
+                            Refusal::NotEnabled(e) => self.sup.alphabet().name(e).to_owned(),
                             Refusal::Unknown => {
-                                format!(
-                                    "{}.{label}",
-                                    self.sup.compiled().instances[i as usize].name
-                                )
+                                format!("{}.{label}", self.sup.instances()[i as usize].name)
                             }
                         };
                         self.record_named(name, Kind::Unexpected, Some(i), step.note.clone());
@@ -630,6 +666,7 @@ impl Executor {
                 }
             }
         }
+        self.outputs = outputs;
         for (a, cmds) in commands.into_iter().enumerate() {
             let winner = arbitrate(cmds.iter().map(|(c, _)| *c));
             self.drivers[a] = cmds
@@ -756,9 +793,18 @@ impl Executor {
             return;
         }
         let events = std::mem::take(&mut self.tick_events);
-        let state = self.sup.state();
+        // The state is described again only when it may have changed.
+        let version = self.sup.version();
+        if self
+            .last_logged
+            .as_ref()
+            .is_none_or(|(v, _, _)| *v != version)
+        {
+            self.last_logged = Some((version, self.sup.state().0, self.sup.describe()));
+        }
+        let (_, state, describe) = self.last_logged.as_ref().expect("set above");
         self.sup_log
-            .push((self.now(), state.0, self.sup.describe(), events));
+            .push((self.now(), *state, describe.clone(), events));
     }
 
     /// Ends the run (stopping every behaviour) and returns its record.

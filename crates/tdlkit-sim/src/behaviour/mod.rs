@@ -40,7 +40,7 @@ mod vision;
 pub use motion::{Explore, Follow, GoTo};
 pub use plan::Plan;
 pub use servo::Servo;
-pub use simple::{Bumper, Detect, Init};
+pub use simple::{Bumper, Detect, Init, Wait};
 pub use vision::{Localize, LookFor, Track};
 
 /// What a behaviour sees in one tick. Nothing here is ground truth: poses are odometry,
@@ -295,6 +295,14 @@ pub trait Behaviour: Send + fmt::Debug {
     fn fault(&mut self) -> Option<String> {
         None
     }
+
+    /// Whether it reads the exteroceptive sensors (sonar, stereo, bumper, doors,
+    /// landmarks). Default `true`. When every running behaviour of a robot says `false`,
+    /// the executor skips the robot's sensing for the tick ([`crate::Sim::proprioception`]:
+    /// time, odometry, speed and faults only, no sensor noise drawn).
+    fn senses(&self) -> bool {
+        true
+    }
 }
 
 /// The error of making or starting a behaviour.
@@ -364,9 +372,9 @@ impl fmt::Display for BehaviourError {
 impl std::error::Error for BehaviourError {}
 
 /// Names accepted by [`builtin`].
-pub const BUILTIN_NAMES: [&str; 12] = [
+pub const BUILTIN_NAMES: [&str; 13] = [
     "Init", "Bumper", "GoTo", "Detect", "Servo", "Plan", "Localize", "LookFor", "Locate", "Track",
-    "Explore", "Follow",
+    "Explore", "Follow", "Wait",
 ];
 
 /// A fresh built-in behaviour for the process `name`.
@@ -393,6 +401,7 @@ pub fn builtin(name: &str) -> Result<Box<dyn Behaviour>, BehaviourError> {
         "Track" => Box::new(Track::default()),
         "Explore" => Box::new(Explore::default()),
         "Follow" => Box::new(Follow::default()),
+        "Wait" => Box::new(Wait::default()),
         _ => {
             return Err(BehaviourError {
                 kind: BehaviourErrorKind::Unknown(name.to_string()),
