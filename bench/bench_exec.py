@@ -139,8 +139,8 @@ def time_tdl(ticks: int, repeat: int, sample_every: int, advance: bool) -> float
         best = min(best, elapsed)
         done = json.loads(r.finish())
         assert done["summary"]["status"] == "timeout" and done["summary"]["events"] == LEAVES
-        if not advance:
-            assert len(done["supervisor"]) == ticks + 1
+        # Every tick ran (without samples the run keeps no per-tick supervisor log).
+        assert abs(done["summary"]["sim_time"] - (ticks + 1) * 0.1) < 1e-3, done["summary"]
     return best / ticks
 
 
