@@ -388,7 +388,20 @@ impl Terminals {
     }
 }
 
-impl Compiler<'_> {
+impl<'p> Compiler<'p> {
+    /// A compiler with no events and no instances yet.
+    pub(crate) fn new(prog: &'p Program, opts: &'p CompileOptions) -> Compiler<'p> {
+        Compiler {
+            prog,
+            opts,
+            events: Events {
+                infos: Vec::new(),
+                by_name: FxHashMap::default(),
+            },
+            instances: Vec::new(),
+        }
+    }
+
     fn too_large(&self) -> Diagnostic {
         Diagnostic::error(
             codes::TOO_LARGE,
@@ -969,6 +982,17 @@ pub fn compile(
     task: Option<&str>,
     opts: &CompileOptions,
 ) -> Result<Compiled, Vec<Diagnostic>> {
+    let (t, tree) = expand_task(prog, task, opts)?;
+    compile_node(prog, &t.name, &tree, opts).map_err(|d| vec![d])
+}
+
+/// The program's errors, else the selected task and its expanded tree: the first step of
+/// every compilation.
+pub(crate) fn expand_task<'p>(
+    prog: &'p Program,
+    task: Option<&str>,
+    opts: &CompileOptions,
+) -> Result<(&'p crate::program::TaskDef, Node), Vec<Diagnostic>> {
     if prog.has_errors() {
         return Err(prog
             .diagnostics()
@@ -986,7 +1010,7 @@ pub fn compile(
     let tree = ex
         .expand(&t.body, t.file, &opts.default_agent, &HashMap::new())
         .map_err(|d| vec![d])?;
-    compile_node(prog, &t.name, &tree, opts).map_err(|d| vec![d])
+    Ok((t, tree))
 }
 
 /// Expands a task into its [`Node`] tree (for tools that want the instance tree).
@@ -998,22 +1022,7 @@ pub fn expand(
     task: Option<&str>,
     opts: &CompileOptions,
 ) -> Result<Node, Vec<Diagnostic>> {
-    if prog.has_errors() {
-        return Err(prog
-            .diagnostics()
-            .iter()
-            .filter(|d| d.is_error())
-            .cloned()
-            .collect());
-    }
-    let t = prog.select_task(task).map_err(|d| vec![d])?;
-    let mut ex = Expander {
-        prog,
-        counters: HashMap::new(),
-        depth: 0,
-    };
-    ex.expand(&t.body, t.file, &opts.default_agent, &HashMap::new())
-        .map_err(|d| vec![d])
+    expand_task(prog, task, opts).map(|(_, tree)| tree)
 }
 
 fn compile_node(
@@ -1022,15 +1031,7 @@ fn compile_node(
     tree: &Node,
     opts: &CompileOptions,
 ) -> Result<Compiled, Diagnostic> {
-    let mut c = Compiler {
-        prog,
-        opts,
-        events: Events {
-            infos: Vec::new(),
-            by_name: FxHashMap::default(),
-        },
-        instances: Vec::new(),
-    };
+    let mut c = Compiler::new(prog, opts);
     let mut g = accessible(c.node(tree, &[])?);
     let automaton = to_automaton(&c.events.infos, &g, None).map_err(|e| {
         Diagnostic::error(codes::TOO_LARGE, format!("cannot build the automaton: {e}"))
@@ -1109,32 +1110,8 @@ pub fn compile_by_status(
     task: Option<&str>,
     opts: &CompileOptions,
 ) -> Result<[Automaton; 3], Vec<Diagnostic>> {
-    if prog.has_errors() {
-        return Err(prog
-            .diagnostics()
-            .iter()
-            .filter(|d| d.is_error())
-            .cloned()
-            .collect());
-    }
-    let t = prog.select_task(task).map_err(|d| vec![d])?;
-    let mut ex = Expander {
-        prog,
-        counters: HashMap::new(),
-        depth: 0,
-    };
-    let tree = ex
-        .expand(&t.body, t.file, &opts.default_agent, &HashMap::new())
-        .map_err(|d| vec![d])?;
-    let mut c = Compiler {
-        prog,
-        opts,
-        events: Events {
-            infos: Vec::new(),
-            by_name: FxHashMap::default(),
-        },
-        instances: Vec::new(),
-    };
+    let (_, tree) = expand_task(prog, task, opts)?;
+    let mut c = Compiler::new(prog, opts);
     let g = accessible(c.node(&tree, &[]).map_err(|d| vec![d])?);
     let err = |e: tdlkit_automata::Error| vec![Diagnostic::error(codes::TOO_LARGE, e.to_string())];
     let a = to_automaton(&c.events.infos, &g, Some(Status::Success)).map_err(err)?;

@@ -18,15 +18,10 @@
 //!
 //! The run-time semantics of the operator nodes (SPEC §2) live in `tdlkit-exec`.
 
-use std::collections::HashMap;
-
-use rustc_hash::FxHashMap;
 use tdlkit_automata::{Alphabet, Automaton, EventId};
 
 use crate::ast::{BinOp, BindOp};
-use crate::compile::{
-    accessible, to_automaton, Active, CompileOptions, Compiler, Events, Expander, Instance, Node,
-};
+use crate::compile::{accessible, to_automaton, Active, CompileOptions, Compiler, Instance, Node};
 use crate::diag::{codes, Diagnostic};
 use crate::program::Program;
 
@@ -168,32 +163,8 @@ pub fn compile_hybrid(
     task: Option<&str>,
     opts: &CompileOptions,
 ) -> Result<Hybrid, Vec<Diagnostic>> {
-    if prog.has_errors() {
-        return Err(prog
-            .diagnostics()
-            .iter()
-            .filter(|d| d.is_error())
-            .cloned()
-            .collect());
-    }
-    let t = prog.select_task(task).map_err(|d| vec![d])?;
-    let mut ex = Expander {
-        prog,
-        counters: HashMap::new(),
-        depth: 0,
-    };
-    let tree = ex
-        .expand(&t.body, t.file, &opts.default_agent, &HashMap::new())
-        .map_err(|d| vec![d])?;
-    let mut c = Compiler {
-        prog,
-        opts,
-        events: Events {
-            infos: Vec::new(),
-            by_name: FxHashMap::default(),
-        },
-        instances: Vec::new(),
-    };
+    let (t, tree) = crate::compile::expand_task(prog, task, opts)?;
+    let mut c = Compiler::new(prog, opts);
     let mut s = Splitter {
         c: &mut c,
         gens: Vec::new(),
