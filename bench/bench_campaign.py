@@ -22,6 +22,7 @@ import time
 from datetime import UTC, datetime
 from pathlib import Path
 
+from _sections import replace_section
 from tdlkit import experiment as X
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -79,14 +80,7 @@ def main(argv: list[str] | None = None) -> int:
                 END,
             ]
         )
-        path = Path(args.write)
-        text = path.read_text(encoding="utf-8") if path.exists() else ""
-        if BEGIN in text and END in text:
-            head, rest = text.split(BEGIN, 1)
-            text = head + section + rest.split(END, 1)[1]
-        else:
-            text = text.rstrip("\n") + "\n\n" + section + "\n"
-        path.write_text(text, encoding="utf-8")
+        replace_section(args.write, BEGIN, END, section)
         print(f"wrote {args.write}")
     return 0
 

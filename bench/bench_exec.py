@@ -40,6 +40,7 @@ from typing import Any
 import py_trees
 
 import tdlkit
+from _sections import replace_section
 from tdlkit import _core
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -212,13 +213,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(text)
     if args.write:
-        path = Path(args.write)
-        doc = path.read_text() if path.exists() else ""
-        if BEGIN in doc and END in doc:
-            doc = doc.split(BEGIN)[0] + text + doc.split(END, 1)[1].lstrip("\n")
-        else:
-            doc = doc.rstrip("\n") + "\n\n" + text
-        path.write_text(doc)
+        replace_section(args.write, BEGIN, END, text)
     return 0
 
 

@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 import tdlkit
+from _sections import replace_section
 from tdlkit import _core
 from tdlkit.run import run
 
@@ -89,7 +90,8 @@ def main(argv: list[str] | None = None) -> int:
         )
         for s in range(3)
     ]
-    ticks = sum(len(r.supervisor) for r in runs)
+    # A run without samples keeps no per-tick log: its ticks are its simulated time over dt.
+    ticks = sum(round(r.summary["sim_time"] / 0.1) + 1 for r in runs)
     events = sum(len(r.trace) for r in runs)
     t = sum(
         best(
@@ -127,13 +129,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(text)
     if args.write:
-        path = Path(args.write)
-        doc = path.read_text() if path.exists() else ""
-        if BEGIN in doc and END in doc:
-            doc = doc.split(BEGIN)[0] + text + doc.split(END, 1)[1].lstrip("\n")
-        else:
-            doc = doc.rstrip("\n") + "\n\n" + text
-        path.write_text(doc)
+        replace_section(args.write, BEGIN, END, text)
     return 0
 
 
