@@ -298,3 +298,27 @@ proptest! {
         prop_assert!(tdlkit_automata::language_included(&p[1], &pq[1]).unwrap());
     }
 }
+
+/// Where `||` is *not* associative: withdrawal (SPEC §2) is decided per operand, so when
+/// only the outer operands share an event, the nesting decides whether a terminated one
+/// still holds it. `P` can end at once (`y`); `U` needs `e`, which it shares with `P` only.
+/// In `P || (Q || U)` a terminated `P` withdraws and `U` takes `e` alone; in
+/// `(P || Q) || U` the operand `(P || Q)` is still live (Q runs), its alphabet has `e`, so
+/// `U` waits for ever. The property test above draws processes that all share their
+/// shared event, where the law holds. This pins the divergence from SPEC §2's "all binary
+/// operators are associative in meaning" (see docs/language.md, "Withdrawal").
+#[test]
+fn par_is_not_associative_when_only_the_outer_operands_share_an_event() {
+    let procs = "\
+process P(x = 0) { shared e; initial p0; p0 -y-> ok; p0 -e-> ok; p0 -pf-> bad; success ok; failure bad; }
+process Q(x = 0) { initial q0; q0 -z-> ok; q0 -qf-> bad; success ok; failure bad; }
+process U(x = 0) { shared e; initial u0; u0 -w-> u1; u1 -e-> ok; u0 -uf-> bad; success ok; failure bad; }
+";
+    assert!(!equivalent(procs, "(P || Q) || U", "P || (Q || U)"));
+    // With `e` also in Q's alphabet every nesting waits for the live partners alike.
+    let shared_by_all = procs.replace(
+        "process Q(x = 0) { initial q0;",
+        "process Q(x = 0) { shared e; initial q0; q0 -e-> q0;",
+    );
+    assert!(equivalent(&shared_by_all, "(P || Q) || U", "P || (Q || U)"));
+}
