@@ -39,7 +39,7 @@ demo: develop
 	$(PY) -m tdlkit.demo
 
 fuzz: develop
-	TDLKIT_FUZZ_EXAMPLES=20000 $(VENV)/bin/pytest -q tests/test_faudes_oracle.py
+	TDLKIT_FUZZ_EXAMPLES=20000 $(VENV)/bin/pytest -q tests/test_faudes_oracle.py tests/test_fuzz_readers.py
 
 bench: develop
 	$(PY) bench/bench_automata.py --write docs/benchmarks.md

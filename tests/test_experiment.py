@@ -193,3 +193,29 @@ def test_series_and_preset_params_reach_the_behaviours(tmp_path: Path) -> None:
     f.write_text(bad)
     with pytest.raises(X.ExperimentError, match=r"presets\.improved\.params"):
         X.load_series(f).preset("improved")
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "field"),
+    [
+        ("max_time = 300", "max_time = []", "series.max_time"),
+        ("max_time = 300", 'max_time = "x"', "series.max_time"),
+        ('platforms = ["labmate", "robuter"]', "platforms = 3", "series.platforms"),
+        ("goal_occupied = 0.2", "goal_occupied = 2", "draw.goal_occupied"),
+        ("count = [0, 2]", "count = [2, 0]", "draw.obstacles.count"),
+        ("size = [0.3, 0.8]", "size = [0.3, nan]", "draw.obstacles.size"),
+        ('task = "AgentImproved"', "task = 7", "presets.improved.task"),
+        ("x = [-0.3, 0.3]", "z = [-0.3, 0.3]", "draw.goal"),
+    ],
+)
+def test_series_fields_of_the_wrong_type_are_clear_errors(
+    tmp_path: Path, old: str, new: str, field: str
+) -> None:
+    # Found by tests/test_fuzz_readers.py: these raised TypeError or ValueError tracebacks.
+    src = (ROOT / "experiments" / "series2.toml").read_text()
+    assert old in src
+    f = tmp_path / "bad.toml"
+    f.write_text(src.replace(old, new, 1))
+    with pytest.raises(X.ExperimentError) as e:
+        X.load_series(f)
+    assert e.value.field == field and "bad.toml" in str(e.value), (e.value.field, str(e.value))

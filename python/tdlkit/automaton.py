@@ -131,7 +131,7 @@ class Automaton:
             TdlkitIOError: the file cannot be read.
             AutomatonFormatError: malformed text (with the line), several initial states.
         """
-        if isinstance(path_or_text, str) and _looks_like_gen(path_or_text):
+        if isinstance(path_or_text, str) and (path_or_text == "" or _looks_like_gen(path_or_text)):
             return cls(_core.Automaton.from_gen(path_or_text))
         return cls(_core.Automaton.from_gen(_read_text(path_or_text), str(path_or_text)))
 

@@ -120,15 +120,14 @@ def _params(v: Any, where: str, source: str) -> dict[str, str]:
     return {str(k): str(x) for k, x in v.items()}
 
 
+def _finite(x: Any) -> bool:
+    return isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
+
+
 def _pair(v: Any, where: str, source: str) -> tuple[float, float]:
-    if isinstance(v, int | float):
+    if _finite(v):
         return (float(v), float(v))
-    if (
-        isinstance(v, list)
-        and len(v) == 2
-        and all(isinstance(x, int | float) for x in v)
-        and v[0] <= v[1]
-    ):
+    if isinstance(v, list) and len(v) == 2 and all(_finite(x) for x in v) and v[0] <= v[1]:
         return (float(v[0]), float(v[1]))
     raise ExperimentError(
         f"{source}: {where} must be a number or [low, high], got {v!r}", path=source, field=where
@@ -167,39 +166,143 @@ def load_series(name_or_path: str | os.PathLike[str]) -> Series:
     s = doc.get("series")
     if not isinstance(s, dict):
         raise ExperimentError(f"{src}: missing [series] table", path=src, field="series")
-    try:
-        task_file = str((p.parent / s["task_file"]).resolve()) if "task_file" in s else ""
-        presets = {}
-        for pname, pv in doc.get("presets", {}).items():
-            pv = dict(pv)
-            if "task_file" in pv:
-                pv["task_file"] = str((p.parent / pv["task_file"]).resolve())
-            presets[pname] = pv
-        draw = doc.get("draw", {})
-        return Series(
-            name=str(s.get("name", p.stem)),
-            description=str(s.get("description", "")),
-            task_file=task_file,
-            task=str(s["task"]),
-            world=str(s["world"]),
-            platforms=tuple(s.get("platforms", ["labmate", "robuter"])),
-            max_time=float(s.get("max_time", 300.0)),
-            copies=int(s.get("copies", 3)),
-            start=_region(draw.get("start"), "draw.start", src),
-            goal=_region(draw.get("goal"), "draw.goal", src),
-            no_goal=bool(draw.get("no_goal", False)),
-            obstacles=draw.get("obstacles"),
-            goal_occupied=float(draw.get("goal_occupied", 0.0)),
-            noise={k: _pair(v, f"draw.noise.{k}", src) for k, v in draw.get("noise", {}).items()},
-            presets=presets,
-            success=str(s.get("success", "status")),
-            source=src,
-            params=tuple(sorted(_params(s.get("params", {}), "series.params", src).items())),
-        )
-    except KeyError as exc:
+
+    def bad(where: str, what: str, v: Any) -> ExperimentError:
+        return ExperimentError(f"{src}: {where} must be {what}, got {v!r}", path=src, field=where)
+
+    def text(table: dict[str, Any], key: str, where: str, default: str | None = None) -> str:
+        if key not in table:
+            if default is None:
+                raise ExperimentError(
+                    f"{src}: [{where}] needs `{key}`", path=src, field=f"{where}.{key}"
+                )
+            return default
+        v = table[key]
+        if not isinstance(v, str):
+            raise bad(f"{where}.{key}", "a string", v)
+        return v
+
+    def number(
+        table: dict[str, Any], key: str, where: str, default: float, lo: float, hi: float
+    ) -> float:
+        v = table.get(key, default)
+        if isinstance(v, bool) or not isinstance(v, int | float) or not (lo <= v <= hi):
+            raise bad(f"{where}.{key}", f"a number in [{lo:g}, {hi:g}]", v)
+        return float(v)
+
+    def table(parent: dict[str, Any], key: str, where: str) -> dict[str, Any]:
+        v = parent.get(key, {})
+        if not isinstance(v, dict):
+            raise bad(where, "a table", v)
+        return v
+
+    platforms = s.get("platforms", ["labmate", "robuter"])
+    if not (
+        isinstance(platforms, list) and platforms and all(isinstance(x, str) for x in platforms)
+    ):
+        raise bad("series.platforms", "a non-empty list of platform names", platforms)
+    copies = s.get("copies", 3)
+    if isinstance(copies, bool) or not isinstance(copies, int) or not 1 <= copies <= 16:
+        raise bad("series.copies", "an integer in [1, 16]", copies)
+    success = text(s, "success", "series", "status")
+    if success not in ("status", "goal"):
+        raise bad("series.success", '"status" or "goal"', success)
+    presets: dict[str, dict[str, Any]] = {}
+    for pname, pv in table(doc, "presets", "presets").items():
+        if not isinstance(pv, dict):
+            raise bad(f"presets.{pname}", "a table", pv)
+        pv = dict(pv)
+        for key in ("task", "task_file"):
+            if key in pv:
+                text(pv, key, f"presets.{pname}")
+        if "task_file" in pv:
+            pv["task_file"] = str((p.parent / pv["task_file"]).resolve())
+        presets[pname] = pv
+    draw = table(doc, "draw", "draw")
+    regions = {}
+    for key in ("start", "goal"):
+        r = _region(draw.get(key), f"draw.{key}", src)
+        if r is not None and not ({"x", "y"} <= set(r) <= {"x", "y", "theta"}):
+            raise bad(f"draw.{key}", "a table of x, y (and theta) ranges", draw.get(key))
+        regions[key] = r
+    no_goal = draw.get("no_goal", False)
+    if not isinstance(no_goal, bool):
+        raise bad("draw.no_goal", "true or false", no_goal)
+    series = Series(
+        name=text(s, "name", "series", p.stem),
+        description=text(s, "description", "series", ""),
+        task_file=str((p.parent / text(s, "task_file", "series")).resolve())
+        if "task_file" in s
+        else "",
+        task=text(s, "task", "series"),
+        world=text(s, "world", "series"),
+        platforms=tuple(platforms),
+        max_time=number(s, "max_time", "series", 300.0, 0.1, 1e6),
+        copies=copies,
+        start=regions["start"],
+        goal=regions["goal"],
+        no_goal=no_goal,
+        obstacles=_obstacles(draw.get("obstacles"), src),
+        goal_occupied=number(draw, "goal_occupied", "draw", 0.0, 0.0, 1.0),
+        noise={
+            k: _pair(v, f"draw.noise.{k}", src)
+            for k, v in table(draw, "noise", "draw.noise").items()
+        },
+        presets=presets,
+        success=success,
+        source=src,
+        params=tuple(sorted(_params(s.get("params", {}), "series.params", src).items())),
+    )
+    for pname in presets:
+        series.preset(pname)  # a preset's noise and params are checked now, not mid-campaign
+    return series
+
+
+def _obstacles(v: Any, src: str) -> dict[str, Any] | None:
+    """``draw.obstacles``: ``count = [lo, hi]`` boxes in ``region = [[x0, y0], [x1, y1]]`` of
+    sides in ``size = [lo, hi]``."""
+    if v is None:
+        return None
+    where = "draw.obstacles"
+    if not isinstance(v, dict) or not set(v) <= {"count", "region", "size"}:
         raise ExperimentError(
-            f"{src}: [series] needs `{exc.args[0]}`", path=src, field=f"series.{exc.args[0]}"
-        ) from None
+            f"{src}: {where} must be a table of count, region and size, got {v!r}",
+            path=src,
+            field=where,
+        )
+    count = v.get("count", [0, 0])
+    if not (
+        isinstance(count, list)
+        and len(count) == 2
+        and all(isinstance(c, int) and not isinstance(c, bool) for c in count)
+        and 0 <= count[0] <= count[1] <= 1000
+    ):
+        raise ExperimentError(
+            f"{src}: {where}.count must be [low, high] integers, got {count!r}",
+            path=src,
+            field=f"{where}.count",
+        )
+    region = v.get("region", [[0, 0], [0, 0]])
+    if not (isinstance(region, list) and len(region) == 2):
+        raise ExperimentError(
+            f"{src}: {where}.region must be [[x0, y0], [x1, y1]], got {region!r}",
+            path=src,
+            field=f"{where}.region",
+        )
+    if not all(isinstance(c, list) and len(c) == 2 and all(_finite(x) for x in c) for c in region):
+        raise ExperimentError(
+            f"{src}: {where}.region must be [[x0, y0], [x1, y1]], got {region!r}",
+            path=src,
+            field=f"{where}.region",
+        )
+    size = _pair(v.get("size", [0.4, 0.8]), f"{where}.size", src)
+    if not 0.0 < size[0] <= size[1] <= 100.0:
+        raise ExperimentError(
+            f"{src}: {where}.size must be sides in (0, 100] m, got {list(size)!r}",
+            path=src,
+            field=f"{where}.size",
+        )
+    return {"count": list(count), "region": [list(c) for c in region], "size": list(size)}
 
 
 # ----- one run ---------------------------------------------------------------------------------
