@@ -12,6 +12,7 @@
 
 pub mod args;
 mod hybrid;
+mod record;
 mod run;
 mod supervisor;
 

@@ -1,0 +1,152 @@
+//! What a run is told and what it records: the configuration of [`crate::Executor`]
+//! (robots, seed, tick, limits, parameters) and its record (trace entries, robot samples,
+//! the summary of `summary.json`). Plain data, serialisable; no behaviour.
+
+use serde::Serialize;
+
+use tdlkit_lang::Instance;
+use tdlkit_sim::{Behaviour, Platform, Pose, Value, Vec2};
+
+/// One robot of the run.
+#[derive(Clone, Debug)]
+pub struct AgentConfig {
+    /// The agent's name in the task (`self` for leaves without a subscript).
+    pub name: String,
+    /// Its platform.
+    pub platform: Platform,
+    /// Where it starts (true pose; odometry starts there too).
+    pub start: Pose,
+}
+
+/// How to run.
+#[derive(Clone, Debug)]
+pub struct RunConfig {
+    /// Seed of every random stream of the world.
+    pub seed: u64,
+    /// Tick length, seconds (default 0.1: 10 Hz).
+    pub dt: f64,
+    /// The time limit, seconds.
+    pub max_time: f64,
+    /// Fail on the first unexpected event.
+    pub strict: bool,
+    /// The destination: given as `goal` to leaves without arguments (Plan), and the point
+    /// `goal_reached` is measured against.
+    pub goal: Option<Vec2>,
+    /// Distance to the goal that counts as reached, metres.
+    pub goal_tolerance: f64,
+    /// Task parameters (`--param name=value`).
+    pub params: Vec<(String, Value)>,
+    /// The robots, by agent name; the first is also the default agent.
+    pub agents: Vec<AgentConfig>,
+    /// Own moves allowed in one tick before the supervisor yields (a controllable cycle).
+    pub max_moves_per_tick: u32,
+    /// Record a sample every this many ticks (0: no samples and no supervisor log).
+    pub sample_every: u32,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        RunConfig {
+            seed: 0,
+            dt: 0.1,
+            max_time: 600.0,
+            strict: false,
+            goal: None,
+            goal_tolerance: 0.5,
+            params: Vec::new(),
+            agents: Vec::new(),
+            max_moves_per_tick: 1000,
+            sample_every: 1,
+        }
+    }
+}
+
+/// Makes the behaviour of an instance (built-ins, or the user's Python classes).
+pub type Factory<'a> = dyn FnMut(&Instance) -> Result<Box<dyn Behaviour>, String> + 'a;
+
+/// How an event entered the trace.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Kind {
+    /// Issued by the supervisor.
+    Controllable,
+    /// Reported by a behaviour and accepted.
+    Uncontrollable,
+    /// Reported by a behaviour but not enabled: ignored (or fatal in strict mode).
+    Unexpected,
+}
+
+/// One line of `trace.jsonl`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TraceEntry {
+    /// Simulated seconds.
+    pub t: f64,
+    /// The event's name, exactly as in the compiled automaton.
+    pub event: String,
+    /// How it entered.
+    pub kind: Kind,
+    /// The instance it belongs to or was reported by.
+    pub instance: Option<String>,
+    /// Why (a behaviour's note, an error).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
+}
+
+/// One robot at one sample time.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Sample {
+    /// Simulated seconds.
+    pub t: f64,
+    /// Agent name.
+    pub agent: String,
+    /// True pose `(x, y, θ)`.
+    pub pose: (f64, f64, f64),
+    /// Odometry pose.
+    pub odom: (f64, f64, f64),
+    /// The process whose command drove the robot this tick (`""` when standing).
+    pub driver: String,
+    /// Sonar rays in the world frame, `(x0, y0, x1, y1)`, from the true pose.
+    pub sonar: Vec<(f64, f64, f64, f64)>,
+}
+
+/// The outcome of a run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    /// `success`, `failure`, `timeout`, `bound`, or `error` (the run could not start).
+    pub status: String,
+    /// Whether the first robot ended within the tolerance of the goal.
+    pub goal_reached: bool,
+    /// Contacts of all robots.
+    pub collisions: u32,
+    /// Simulated seconds.
+    pub sim_time: f64,
+    /// Distance driven by the first robot, metres.
+    pub path_length: f64,
+    /// Distance between the first robot's odometry and true position at the end, metres.
+    pub final_odometry_error: f64,
+    /// Events in the trace.
+    pub events: usize,
+    /// Unexpected events among them.
+    pub unexpected: usize,
+    /// The supervisor's last state, described.
+    pub final_state: String,
+    /// The last terminal event of an elementary behaviour that failed, if any.
+    pub failure_event: Option<String>,
+    /// The seed.
+    pub seed: u64,
+}
+
+/// Everything a run produced.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunResult {
+    /// The outcome.
+    pub summary: Summary,
+    /// Every event, in order.
+    pub trace: Vec<TraceEntry>,
+    /// Robot samples.
+    pub samples: Vec<Sample>,
+    /// Obstacle points reported by `obst` (odometry frame), per agent.
+    pub detected: Vec<(String, Vec<(f64, f64)>)>,
+    /// Supervisor state after each tick: `(t, state, description, events of the tick)`.
+    pub supervisor: Vec<(f64, u32, String, Vec<String>)>,
+}
