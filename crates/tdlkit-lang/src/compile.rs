@@ -410,7 +410,7 @@ impl<'p> Compiler<'p> {
                 self.opts.max_states
             ),
         )
-        .with_help("lower `--copies`, or split the task")
+        .with_help("lower `--copies` or split the task; `tdl run --hybrid` runs it without building it whole")
     }
 
     pub(crate) fn node(&mut self, n: &Node, slots: &[u32]) -> Result<Gen, Diagnostic> {
