@@ -34,6 +34,37 @@ fn goto_with_detect_goes_around_one_obstacle() {
 }
 
 #[test]
+fn goto_closes_in_on_a_goal_between_two_desks() {
+    // Goals off the gap's centre leave 0.1-0.2 m beside the Robuter's footprint: the full
+    // repulsion range stalls the field short of the tolerance, the final approach gets there.
+    let w = world("desk_gap");
+    let mut failures = Vec::new();
+    for (k, x) in [-0.3, -0.2, 0.2, 0.3].into_iter().enumerate() {
+        for (j, y) in [3.7, 3.9, 4.1].into_iter().enumerate() {
+            let goal = Vec2::new(x, y);
+            let seed = (10 * k + j) as u64;
+            let mut rig = Rig::new(w.clone(), "robuter", seed);
+            let mut bs = vec![
+                started("GoTo", Params::positional([Value::Point(goal)])),
+                started("Detect", Params::new()),
+            ];
+            let (_, s) = rig.run_until_terminal(&mut bs, 200.0).expect("GoTo ends");
+            let truth = rig.sim.robot(rig.id).true_pose().position();
+            if s.events != ["at_goal"]
+                || rig.sim.robot(rig.id).collisions() > 0
+                || truth.dist(goal) > 0.5
+            {
+                failures.push(format!(
+                    "{goal:?}: {:?} {:?} at {truth:?}",
+                    s.events, s.note
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
 fn goto_fails_when_the_goal_is_in_an_obstacle() {
     let w = world("one_obstacle");
     let mut rig = Rig::new(w, "labmate", 2);

@@ -243,6 +243,13 @@ pub struct GoTo {
     done: bool,
 }
 
+impl GoTo {
+    /// Seconds without progress near the goal before the final approach.
+    const CREEP_AFTER: f64 = 3.0;
+    /// The repulsion range of the final approach, metres.
+    const CREEP_INFLUENCE: f64 = 0.12;
+}
+
 impl Behaviour for GoTo {
     fn name(&self) -> &'static str {
         "GoTo"
@@ -309,6 +316,16 @@ impl Behaviour for GoTo {
                 .with_note(format!("stuck: no progress for {:.0} s", self.stuck_time));
         }
         let slow = if aim == target { 0.6 } else { 0.01 };
+        if aim == target && stalled > Self::CREEP_AFTER {
+            // Final approach: within the last stretch the full repulsion range can hold the
+            // robot off a goal it fits at (between two desks); a short range lets it creep
+            // in. The bumper still stops it on contact.
+            let influence = self.field.influence;
+            self.field.influence = Self::CREEP_INFLUENCE.min(influence);
+            let c = self.field.command(obs, Some(aim), self.heading, slow);
+            self.field.influence = influence;
+            return Step::drive(c);
+        }
         Step::drive(self.field.command(obs, Some(aim), self.heading, slow))
     }
     fn stop(&mut self) {
