@@ -471,7 +471,13 @@ impl Executor {
                 self.agents[a].detected.extend_from_slice(&step.obstacles);
             }
             if let Some(p) = step.odometry_reset {
+                // The obstacle memory is in the odometry frame: it moves with the reset, or
+                // every remembered cell would be misplaced by the correction.
+                let old = self.sim.robot(self.agents[a].robot).odometry();
                 self.sim.reset_odometry(self.agents[a].robot, p);
+                self.agents[a]
+                    .memory
+                    .transform(|c| p.to_world(old.to_local(c)));
             }
             if let Some(c) = step.command {
                 let process = self.sup.instances()[i as usize].process.clone();

@@ -90,6 +90,21 @@ impl ObstacleMemory {
         self.cells.retain(|_, t| *t >= time);
     }
 
+    /// Moves every cell by `f` (a change of frame: the odometry was reset, and the cells,
+    /// kept in the odometry frame, must follow it). Cells that land in one cell keep the
+    /// latest time.
+    pub fn transform(&mut self, f: impl Fn(Vec2) -> Vec2) {
+        let old = std::mem::take(&mut self.cells);
+        for (k, t) in old {
+            let q = f(self.centre(k));
+            if !(q.x.is_finite() && q.y.is_finite()) {
+                continue;
+            }
+            let e = self.cells.entry(self.key(q)).or_insert(t);
+            *e = e.max(t);
+        }
+    }
+
     /// Forgets everything.
     pub fn clear(&mut self) {
         self.cells.clear();
@@ -148,6 +163,31 @@ impl ObstacleMemory {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn transform_moves_every_cell_with_the_frame() {
+        let mut m = ObstacleMemory::new(0.2);
+        m.insert(&[Vec2::new(1.05, 0.05), Vec2::new(2.05, 0.05)], 1.0);
+        m.insert(&[Vec2::new(2.05, 0.05)], 3.0);
+        // A reset that says the robot is 1 m further along x and turned by 90°.
+        let (old, new) = (
+            crate::geom::Pose::new(0.0, 0.0, 0.0),
+            crate::geom::Pose::new(1.0, 0.0, std::f64::consts::FRAC_PI_2),
+        );
+        m.transform(|c| new.to_world(old.to_local(c)));
+        assert_eq!(m.len(), 2);
+        assert_eq!(m.near(Vec2::new(0.9, 1.1), 0.15).len(), 1);
+        assert_eq!(m.near(Vec2::new(0.9, 2.1), 0.15).len(), 1);
+        assert_eq!(
+            m.near_since(Vec2::new(0.9, 2.1), 0.15, 2.0).len(),
+            1,
+            "time kept"
+        );
+        assert!(
+            m.near(Vec2::new(1.1, 0.1), 0.3).is_empty(),
+            "nothing left behind"
+        );
+    }
 
     #[test]
     fn near_returns_cells_within_radius_in_order() {
