@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from collections import Counter
 from pathlib import Path
 
 import tdlkit
@@ -77,6 +78,15 @@ def main(argv: list[str] | None = None) -> int:
         f"        {len(legs)} leg(s) planned, {len(doors)} door(s) passed, {s['events']} events "
         f"({s['unexpected']} unexpected)"
     )
+    unexpected = Counter(e["event"] for e in result.trace if e["kind"] == "unexpected")
+    if unexpected:
+        # In the paper's expression Detect's `obst` is shared with GoTo, and once GoTo has
+        # ended the left operand of `#` cannot take it: the composition ignores it (SPEC §4).
+        top, n = unexpected.most_common(1)[0]
+        print(
+            f"        unexpected: {n} × {top} (not accepted by the composition in that state; "
+            "`tdl verify examples/paper.tdl --task MultiRoom` explains)"
+        )
     if s.get("failure_event"):
         # In a successful delivery the last failure is Plan's "no more legs", which ends
         # the `::` recursion; it is the task's failure only when the task failed.
