@@ -143,7 +143,15 @@ def _legend(ax: Axes, drivers: set[str], goal: tuple[float, float] | None) -> No
         handles.append(
             Line2D([0], [0], color="#2ca02c", marker="*", lw=0, markersize=12, label="goal")
         )
-    ax.legend(handles=handles, loc="upper right", fontsize=7, framealpha=0.85)
+    # Below the axes: inside, it would hide part of the world (the goal, often).
+    ax.legend(
+        handles=handles,
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.1),
+        ncol=min(4, len(handles)),
+        fontsize=7,
+        frameon=False,
+    )
 
 
 def figure(
