@@ -13,7 +13,9 @@
 //!   have ended, the node ends with the status of the one that moved last (both at once:
 //!   `success` iff both succeeded); a `bound` operand ends it at once as `bound`;
 //! - `#`: as `||` over live pairs; the first operand to end ends the node with its status
-//!   (both at once: `success` iff both), interrupting the other.
+//!   (both at once: `success` iff both), interrupting the other;
+//! - `::`: `R` beside `k` slots of copies of `S` (see `async_rec`), as the monolithic
+//!   compiler's bounded construction, with the slots interpreted side by side.
 //!
 //! Where a part is nondeterministic on an event, [`HybridState::fire`] takes its smallest
 //! target (the monolithic supervisor takes the smallest product state; for deterministic
@@ -32,6 +34,8 @@ use std::sync::Arc;
 use tdlkit_automata::{EventId, Status};
 use tdlkit_lang::{Active, Hybrid, HybridNode};
 
+mod async_rec;
+
 const EPS: u32 = u32::MAX;
 const NONE: u32 = u32::MAX;
 const MULTI: u32 = u32::MAX - 1;
@@ -43,6 +47,7 @@ enum Kind {
     Cond,
     Par,
     Dis,
+    AsyncRec,
 }
 
 /// One explicit part, with transitions in global event ids.
@@ -117,6 +122,11 @@ impl Tables {
                 HybridNode::Cond(a, b) => (Kind::Cond, vec![*a, *b]),
                 HybridNode::Par(a, b) => (Kind::Par, vec![*a, *b]),
                 HybridNode::Dis(a, b) => (Kind::Dis, vec![*a, *b]),
+                HybridNode::AsyncRec(a, copies) => {
+                    let mut v = vec![*a];
+                    v.extend_from_slice(copies);
+                    (Kind::AsyncRec, v)
+                }
             };
             kind.push(k);
             kids.push(c.into_boxed_slice());
@@ -241,7 +251,7 @@ pub struct HybridState {
     t: Arc<Tables>,
     /// Parts: the current state; `;`/`:`: the current operand.
     q: Vec<u32>,
-    /// `||`/`#`: the joint terminal status once ended.
+    /// `||`/`#`/`::`: the joint terminal status once ended.
     term: Vec<Option<Status>>,
     active: Vec<bool>,
     eps: BTreeSet<u32>,
@@ -299,7 +309,7 @@ impl HybridState {
                     }
                 }
             }
-            Kind::Par | Kind::Dis => self.term[i],
+            Kind::Par | Kind::Dis | Kind::AsyncRec => self.term[i],
         }
     }
 
@@ -333,7 +343,7 @@ impl HybridState {
                     self.q[i] == 0 && self.status_of(self.t.kids[i][0]) == Some(Status::Success),
                     false,
                 ),
-                Kind::Par | Kind::Dis => (false, false),
+                Kind::Par | Kind::Dis | Kind::AsyncRec => (false, false),
             }
         };
         if eps {
@@ -367,6 +377,7 @@ impl HybridState {
                 self.enter(r);
                 self.resolve(n, None);
             }
+            Kind::AsyncRec => self.enter_async(n),
         }
         self.refresh(n);
     }
@@ -422,8 +433,10 @@ impl HybridState {
             if p == NONE || self.status_of(c).is_none() {
                 return;
             }
-            if matches!(self.t.kind[p as usize], Kind::Par | Kind::Dis) {
-                self.resolve(p, Some(self.t.side[c as usize]));
+            match self.t.kind[p as usize] {
+                Kind::Par | Kind::Dis => self.resolve(p, Some(self.t.side[c as usize])),
+                Kind::AsyncRec => self.resolve_async_child(p, self.t.side[c as usize]),
+                _ => {}
             }
             self.refresh(p);
             c = p;
@@ -453,6 +466,7 @@ impl HybridState {
                     (false, false) => false,
                 }
             }
+            Kind::AsyncRec => self.can_async(n, e),
         }
     }
 
@@ -497,6 +511,7 @@ impl HybridState {
                 };
                 self.resolve(n, Some(moved));
             }
+            Kind::AsyncRec => self.apply_async(n, e, pick),
         }
         self.refresh(n);
     }
@@ -617,7 +632,7 @@ impl HybridState {
                 self.q[i] += 1;
                 self.enter(self.t.kids[i][self.q[i] as usize]);
             }
-            Kind::Par | Kind::Dis => return,
+            Kind::Par | Kind::Dis | Kind::AsyncRec => return,
         }
         self.refresh(n);
         self.propagate_up(n);
@@ -681,6 +696,7 @@ impl HybridState {
                     self.key_into(self.t.kids[i][1], out);
                 }
             },
+            Kind::AsyncRec => self.key_async(n, out),
         }
     }
 
@@ -699,6 +715,15 @@ impl HybridState {
                 if self.term[i].is_none() {
                     self.active_into(self.t.kids[i][0], out);
                     self.active_into(self.t.kids[i][1], out);
+                }
+            }
+            Kind::AsyncRec => {
+                if self.term[i].is_none() {
+                    for &k in self.t.kids[i].iter() {
+                        if self.active[k as usize] {
+                            self.active_into(k, out);
+                        }
+                    }
                 }
             }
         }

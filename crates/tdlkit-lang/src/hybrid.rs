@@ -3,14 +3,22 @@
 //! supervision).
 //!
 //! [`compile_hybrid`] expands the task exactly as [`crate::compile::compile`] does, then
-//! splits the expanded [`Node`] tree: every `;` chain, `:` binder, `||` chain and `#` chain
-//! that contains a product (`||` or `#`) is kept as an operator node; every maximal subtree
-//! without one — a leaf, a `;`/`:` chain of products-free operands, and every `;;` or `::`
-//! subtree (bounded by [`CompileOptions::copies`] as in the monolithic compile) — is
-//! compiled explicitly by the same compiler. Leaves are compiled in the same left-to-right
-//! order, so instance numbering, instance names, event names, event ids and [`EventInfo`]s
-//! are exactly those of the monolithic compile: the global event table
-//! ([`Hybrid::alphabet`]) has the ids of the monolithic automaton's alphabet.
+//! splits the expanded [`Node`] tree: every `::` binder, and every `;` chain, `:` binder,
+//! `||` chain and `#` chain that contains a product (`||` or `#`) or a `::` (outside any
+//! `;;`), is kept as an operator node; every maximal subtree without one — a leaf, a `;`/`:`
+//! chain of products-free operands, and every `;;` subtree (a `::` inside it bounded by
+//! [`CompileOptions::copies`] as in the monolithic compile) — is compiled explicitly by the
+//! same compiler. Leaves are compiled in the same left-to-right order, so instance
+//! numbering, instance names, event names, event ids and [`EventInfo`]s are exactly those
+//! of the monolithic compile: the global event table ([`Hybrid::alphabet`]) has the ids of
+//! the monolithic automaton's alphabet.
+//!
+//! `R<v> :: S` becomes [`HybridNode::AsyncRec`]: `R` split as usual, then `k =`
+//! [`CompileOptions::copies`] copies of `S`, copy `j` split with the slot list extended by
+//! `j` (instances `GoTo1[j]`), in the monolithic compiler's order (`R` first, then
+//! `j = 1..k`). A `::` is split even without a product inside: its slots are then
+//! interpreted side by side, so `k` costs states linear in `k` (the monolithic product of
+//! the slots is exponential in `k`), and a run can afford a large `k` as its safety limit.
 //!
 //! `||` and `#` chains are folded left-associatively into binary nodes (`a || b || c` is
 //! `(a || b) || c`), as the monolithic compiler folds them: with withdrawal the fold order
@@ -39,6 +47,9 @@ pub enum HybridNode {
     Par(u32, u32),
     /// `R # S`.
     Dis(u32, u32),
+    /// `R<v> :: S`: `R`, then the copies of `S` for slots `1..=k` (copy `j` at index
+    /// `j - 1`).
+    AsyncRec(u32, Vec<u32>),
 }
 
 /// An explicitly compiled part of a hybrid task.
@@ -75,14 +86,15 @@ impl Hybrid {
     }
 }
 
-/// Whether `n` must be split: it contains a `||` or `#` outside any `;;`/`::`.
+/// Whether `n` must be split: it is or contains a `||`, `#` or `::` outside any `;;`.
 fn has_product(n: &Node) -> bool {
     match n {
         Node::Leaf { .. } => false,
         Node::Chain(BinOp::Par | BinOp::Dis, _) => true,
         Node::Chain(BinOp::Seq, ops) => ops.iter().any(has_product),
         Node::Bind(BindOp::Cond, l, r) => has_product(l) || has_product(r),
-        Node::Bind(BindOp::SyncRec | BindOp::AsyncRec, _, _) => false,
+        Node::Bind(BindOp::AsyncRec, _, _) => true,
+        Node::Bind(BindOp::SyncRec, _, _) => false,
     }
 }
 
@@ -90,6 +102,8 @@ struct Splitter<'c, 'p> {
     c: &'c mut Compiler<'p>,
     gens: Vec<crate::compile::Gen>,
     nodes: Vec<HybridNode>,
+    /// The slot list of the enclosing `::` copies (instance suffix `[j]…`).
+    slots: Vec<u32>,
 }
 
 impl Splitter<'_, '_> {
@@ -101,7 +115,7 @@ impl Splitter<'_, '_> {
     fn split(&mut self, n: &Node) -> Result<u32, Diagnostic> {
         let id = self.reserve();
         let node = if !has_product(n) {
-            let g = accessible(self.c.node(n, &[])?);
+            let g = accessible(self.c.node(n, &self.slots)?);
             self.gens.push(g);
             HybridNode::Part((self.gens.len() - 1) as u32)
         } else {
@@ -121,6 +135,19 @@ impl Splitter<'_, '_> {
                     let a = self.split(l)?;
                     let b = self.split(r)?;
                     HybridNode::Cond(a, b)
+                }
+                Node::Bind(BindOp::AsyncRec, l, r) => {
+                    // As `Compiler::node`: R first, then the copies j = 1..k.
+                    let a = self.split(l)?;
+                    let k = self.c.opts.copies.max(1);
+                    let mut copies = Vec::with_capacity(k as usize);
+                    for j in 1..=k {
+                        self.slots.push(j);
+                        let c = self.split(r);
+                        self.slots.pop();
+                        copies.push(c?);
+                    }
+                    HybridNode::AsyncRec(a, copies)
                 }
                 _ => unreachable!("only products and their ancestors are split"),
             }
@@ -169,6 +196,7 @@ pub fn compile_hybrid(
         c: &mut c,
         gens: Vec::new(),
         nodes: Vec::new(),
+        slots: Vec::new(),
     };
     s.split(&tree).map_err(|d| vec![d])?;
     let (gens, nodes) = (s.gens, s.nodes);
