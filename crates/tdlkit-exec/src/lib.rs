@@ -47,3 +47,24 @@ pub fn supervise(
     }
     program.compile_hybrid(task, opts).map(Supervisor::hybrid)
 }
+
+/// A hybrid supervisor whose `::` nodes run with up to `max_copies` live copies each: the
+/// executor's run-time safety limit (SPEC §4), distinct from the analysis bound
+/// `opts.copies` of the monolithic compile. A spawn beyond it ends the run in `bound`, as
+/// the analysis bound does. The cost is linear in `max_copies` (one subtree of explicit
+/// parts per slot, interpreted side by side), so e.g. 32 slots are cheap.
+///
+/// # Errors
+/// The hybrid compiler's diagnostics.
+pub fn supervise_with_limit(
+    program: &Program,
+    task: Option<&str>,
+    opts: &CompileOptions,
+    max_copies: u32,
+) -> Result<Supervisor, Vec<Diagnostic>> {
+    let opts = CompileOptions {
+        copies: max_copies.max(1),
+        ..opts.clone()
+    };
+    program.compile_hybrid(task, &opts).map(Supervisor::hybrid)
+}

@@ -151,18 +151,128 @@ impl Rng {
     }
 
     fn expr(&mut self, depth: u32, leaves: &[&str]) -> String {
+        self.expr_with(depth, leaves, 9)
+    }
+
+    /// `cases = 9`: `;`, `||`, `#`, `:`, `R ::`; `cases = 11` adds `;;` and `S ::`.
+    fn expr_with(&mut self, depth: u32, leaves: &[&str], cases: u64) -> String {
         if depth == 0 || self.next(4) == 0 {
             return leaves[self.next(leaves.len() as u64) as usize].to_owned();
         }
-        let a = self.expr(depth - 1, leaves);
-        let b = self.expr(depth - 1, leaves);
-        match self.next(9) {
+        let a = self.expr_with(depth - 1, leaves, cases);
+        let b = self.expr_with(depth - 1, leaves, cases);
+        match self.next(cases) {
             0 | 1 => format!("({a} ; {b})"),
             2 | 3 => format!("({a} || {b})"),
             4 | 5 => format!("({a} # {b})"),
-            6 => format!("({a} || {b} || {})", self.expr(depth - 1, leaves)),
+            6 => format!(
+                "({a} || {b} || {})",
+                self.expr_with(depth - 1, leaves, cases)
+            ),
             7 => format!("(R<v> : ({b}))"),
+            8 => format!("(R<v> ;; ({b}))"),
+            9 => format!("(S<v> :: ({b}))"),
             _ => format!("(R<v> :: ({b}))"),
+        }
+    }
+}
+
+/// Whether the hybrid form of `task` interprets a `::`.
+fn has_async(prog: &Program, task: &str) -> bool {
+    let h = prog.compile_hybrid(Some(task), &opts()).unwrap();
+    h.nodes
+        .iter()
+        .any(|n| matches!(n, tdlkit_lang::HybridNode::AsyncRec(..)))
+}
+
+fn with_copies(k: u32) -> CompileOptions {
+    CompileOptions {
+        copies: k,
+        ..CompileOptions::default()
+    }
+}
+
+#[test]
+fn hybrid_async_rec_equals_monolithic_for_k_1_2_3_on_example_tasks() {
+    let mut n = 0;
+    for file in ["examples/paper.tdl", "examples/campaigns.tdl"] {
+        let prog = Program::load(root().join(file));
+        for t in tasks(&prog).into_iter().filter(|t| has_async(&prog, t)) {
+            n += 1;
+            for k in 1..=3 {
+                check_equal(&prog, &t, &with_copies(k));
+            }
+        }
+    }
+    assert!(n >= 2, "only {n} example tasks with `::`");
+}
+
+#[test]
+fn hybrid_async_rec_equals_monolithic_for_k_1_2_3_on_random_tasks() {
+    let mut rng = Rng(0x51_7cc1_b727_220a);
+    let leaves = ["R", "S", "U", "R(1)", "S(2)"];
+    let (mut i, mut interpreted) = (0, 0);
+    while i < 60 {
+        let e = rng.expr_with(3, &leaves, 11);
+        // Nested `::` with k = 3 multiplies slots: keep those small.
+        let size = e.matches(['R', 'S', 'U']).count();
+        let nested = e.matches("::").count() > 1;
+        if size > 4 || !e.contains("::") || (nested && size > 3) {
+            continue;
+        }
+        i += 1;
+        let prog = Program::from_source(&format!("{RSU}\nT := {e};"), "rand.tdl");
+        let errors: Vec<_> = prog.diagnostics().iter().filter(|d| d.is_error()).collect();
+        assert!(errors.is_empty(), "{e}: {errors:?}");
+        // A `::` inside a `;;` stays in an explicit part (with its slots' names).
+        interpreted += usize::from(has_async(&prog, "T"));
+        // Nested `::` at k = 3 has millions of states (k² slots of the inner copies).
+        for k in 1..=if nested { 2 } else { 3 } {
+            let r = std::panic::catch_unwind(|| check_equal(&prog, "T", &with_copies(k)));
+            assert!(r.is_ok(), "random task {i}, k = {k}: T := {e};");
+        }
+    }
+    assert!(
+        interpreted >= 40,
+        "only {interpreted} tasks interpret a `::`"
+    );
+}
+
+/// `Z` chooses (by `u`, `w`) between ending in success or failure on the shared `z`, so copies
+/// (and `R`) end together; `Ok`/`No` are final at once.
+const ZOK: &str = "
+process Z(x = 0) { shared z; events u, w; initial p0; p0 -u-> pa; p0 -w-> pb; pa -z-> ps; pb -z-> pf;
+  p0 -g-> pf; success ps; failure pf; }
+process Ok(x = 0) { initial k0; success k0; failure kf; }
+process No(x = 0) { initial n0; failure n0; }
+";
+
+#[test]
+fn hybrid_async_rec_joint_and_initially_final_cases_equal_monolithic() {
+    let exprs = [
+        "R<v> :: Z",
+        "Z<v> :: Z",
+        "Z<v> :: (Z ; Z)",
+        "R<v> :: (Z || S)",
+        "(R<v> :: Z) || Z",
+        "Z<v> :: (Z # R)",
+        "R<v> :: Ok",
+        "R<v> :: No",
+        "R<v> :: (Ok || Z)",
+        "Ok<v> :: Z",
+        "No<v> :: Z",
+        "R<v> :: (No ; Z)",
+        "Z<v> :: (R<w> :: Z)",
+    ];
+    for e in exprs {
+        let prog = Program::from_source(&format!("{RSU}{ZOK}\nT := {e};"), "z.tdl");
+        let errors: Vec<_> = prog.diagnostics().iter().filter(|d| d.is_error()).collect();
+        assert!(errors.is_empty(), "{e}: {errors:?}");
+        // Nested `::` at k = 3 has millions of monolithic states.
+        let kmax = if e.matches("::").count() > 1 { 2 } else { 3 };
+        for k in 1..=kmax {
+            let r = std::panic::catch_unwind(|| check_equal(&prog, "T", &with_copies(k)));
+            assert!(r.is_ok(), "k = {k}: T := {e};");
         }
     }
 }
@@ -305,9 +415,14 @@ fn run_with(
 }
 
 fn same_runs(file: &str, task: &str, world: &str, platform_name: &str, agents: &[&str]) {
+    same_runs_k(file, task, world, platform_name, agents, 3);
+}
+
+/// Same-seed runs with the `::` bound `k`: monolithic and hybrid byte for byte.
+fn same_runs_k(file: &str, task: &str, world: &str, platform_name: &str, agents: &[&str], k: u32) {
     let prog = Program::load(root().join(file));
     assert!(!prog.has_errors());
-    let o = CompileOptions::default();
+    let o = with_copies(k);
     for seed in [1, 2, 3] {
         let mono = supervise(&prog, Some(task), &o, false).unwrap();
         assert!(!mono.is_hybrid());
@@ -318,6 +433,14 @@ fn same_runs(file: &str, task: &str, world: &str, platform_name: &str, agents: &
         assert!(a.trace.len() > 3, "{task}: {:?}", a.summary);
         assert_eq!(a.trace, b.trace, "{task} seed {seed}: traces differ");
         assert_eq!(a.summary, b.summary, "{task} seed {seed}");
+        let bytes = |r: &RunResult| {
+            serde_json::to_string(&(&r.summary, &r.trace, &r.samples, &r.detected)).unwrap()
+        };
+        assert_eq!(
+            bytes(&a),
+            bytes(&b),
+            "{task} k {k} seed {seed}: bytes differ"
+        );
         let descr = |r: &RunResult| -> Vec<(f64, String, Vec<String>)> {
             r.supervisor
                 .iter()
@@ -341,13 +464,16 @@ fn agent_runs_identically_hybrid_and_monolithic() {
 
 #[test]
 fn multiroom_runs_identically_hybrid_and_monolithic() {
-    same_runs(
-        "examples/paper.tdl",
-        "MultiRoom",
-        "aalborg-d1.toml",
-        "robuter",
-        &["self"],
-    );
+    for k in 1..=3 {
+        same_runs_k(
+            "examples/paper.tdl",
+            "MultiRoom",
+            "aalborg-d1.toml",
+            "robuter",
+            &["self"],
+            k,
+        );
+    }
 }
 
 #[test]
