@@ -25,7 +25,8 @@
 //!
 //! Cost: an event that only one part has (every local event) is checked and taken at that
 //! part in `O(log d)`, and propagates upwards only while statuses change; a shared event
-//! walks down the tree along the operands whose alphabets have it. The ε-moves and the
+//! walks down from the lowest node above all its parts, along the operands whose alphabets
+//! have it (at a `::`, every live slot that has it). The ε-moves and the
 //! parts with controllable events are kept in ordered sets, so an idle tick costs `O(1)`.
 
 use std::collections::BTreeSet;
@@ -38,7 +39,6 @@ mod async_rec;
 
 const EPS: u32 = u32::MAX;
 const NONE: u32 = u32::MAX;
-const MULTI: u32 = u32::MAX - 1;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Kind {
@@ -96,7 +96,8 @@ pub(crate) struct Tables {
     part: Vec<u32>,
     alph: Vec<Box<[u64]>>,
     parts: Vec<PartRt>,
-    /// Event → the only part node whose alphabet has it, `MULTI`, or `NONE`.
+    /// Event → the lowest node whose subtree holds every part that has it (the part
+    /// itself for a local event), or `NONE`.
     event_part: Vec<u32>,
     /// Instance → the part node it lives in.
     instance_part: Vec<u32>,
@@ -139,6 +140,22 @@ impl Tables {
                 side[k as usize] = j as u32;
             }
         }
+        let mut depth = vec![0u32; n];
+        for i in 1..n {
+            if parent[i] != NONE {
+                depth[i] = depth[parent[i] as usize] + 1;
+            }
+        }
+        let lca = |mut a: u32, mut b: u32| {
+            while a != b {
+                if depth[a as usize] >= depth[b as usize] {
+                    a = parent[a as usize];
+                } else {
+                    b = parent[b as usize];
+                }
+            }
+            a
+        };
         // Alphabets bottom-up: children have larger ids than their parent (preorder).
         let mut alph: Vec<Box<[u64]>> = vec![vec![0u64; words].into_boxed_slice(); n];
         let mut event_part = vec![NONE; ne];
@@ -149,7 +166,11 @@ impl Tables {
                 for &e in &p.events {
                     alph[i][e.index() / 64] |= 1 << (e.index() % 64);
                     let slot = &mut event_part[e.index()];
-                    *slot = if *slot == NONE { i as u32 } else { MULTI };
+                    *slot = if *slot == NONE {
+                        i as u32
+                    } else {
+                        lca(*slot, i as u32)
+                    };
                 }
                 for row in &p.prov {
                     for a in row.iter() {
@@ -522,9 +543,10 @@ impl HybridState {
             return false;
         }
         let g = e.0;
+        // Above the lowest common node of the event's parts only one child has it, so the
+        // node's ancestors are live (and follow) whenever it is active.
         match self.t.event_part[e.index()] {
             NONE => false,
-            MULTI => self.status_of(0).is_none() && self.can(0, g),
             p => self.active[p as usize] && self.can(p, g),
         }
     }
@@ -534,13 +556,9 @@ impl HybridState {
         if !self.enables(e) {
             return false;
         }
-        match self.t.event_part[e.index()] {
-            MULTI => self.apply(0, e.0, &mut |_| 0),
-            p => {
-                self.apply(p, e.0, &mut |_| 0);
-                self.propagate_up(p);
-            }
-        }
+        let p = self.t.event_part[e.index()];
+        self.apply(p, e.0, &mut |_| 0);
+        self.propagate_up(p);
         true
     }
 
@@ -567,13 +585,9 @@ impl HybridState {
                 pos += 1;
                 c
             };
-            match self.t.event_part[e.index()] {
-                MULTI => s.apply(0, e.0, &mut pick),
-                p => {
-                    s.apply(p, e.0, &mut pick);
-                    s.propagate_up(p);
-                }
-            }
+            let p = self.t.event_part[e.index()];
+            s.apply(p, e.0, &mut pick);
+            s.propagate_up(p);
             out.push(s);
             loop {
                 match picks.last_mut() {

@@ -33,17 +33,16 @@ impl HybridState {
         self.term[n as usize] = None;
         let r = self.t.kids[n as usize][0];
         self.enter(r);
-        self.resolve_async(n, true, None);
+        self.resolve_async(n, true, Some(usize::MAX));
     }
 
     /// After child number `side` of `::` node `n` (0: `R`, `j`: slot `j`) reached a final
     /// status on its own.
     pub(super) fn resolve_async_child(&mut self, n: u32, side: u32) {
         if side == 0 {
-            self.resolve_async(n, true, None);
+            self.resolve_async(n, true, Some(usize::MAX));
         } else {
-            let slot = side as usize - 1;
-            self.resolve_async(n, false, Some(&[slot]));
+            self.resolve_async(n, false, Some(side as usize - 1));
         }
     }
 
@@ -55,9 +54,11 @@ impl HybridState {
         }
     }
 
-    /// The compiler's `resolve`: frees the slots of the copies in `moved` that
-    /// terminated, spawns and restarts on `R`'s success (`r_moved`), ends the node.
-    fn resolve_async(&mut self, n: u32, r_moved: bool, moved: Option<&[usize]>) {
+    /// The compiler's `resolve`: frees the slots of the copies that terminated (`Some(j)`:
+    /// only slot `j` can have, `usize::MAX` none; `None`: any), spawns and restarts on
+    /// `R`'s success (`r_moved`), ends the node. A live slot's copy is never final outside
+    /// this function, so the final ones are those that just moved.
+    fn resolve_async(&mut self, n: u32, r_moved: bool, moved: Option<usize>) {
         let i = n as usize;
         if self.term[i].is_some() {
             return;
@@ -65,7 +66,13 @@ impl HybridState {
         let mut done: Option<Status> = None;
         let mut add = |st: Status| done = Some(done.map_or(st, |d| joint(d, st)));
         let r = self.t.kids[i][0];
-        for &j in moved.unwrap_or(&[]) {
+        let k = self.slots(n).len();
+        let range = match moved {
+            None => 0..k,
+            Some(j) if j < k => j..j + 1,
+            Some(_) => 0..0,
+        };
+        for j in range {
             let c = self.slots(n)[j];
             if !self.active[c as usize] {
                 continue;
@@ -142,22 +149,17 @@ impl HybridState {
     /// Takes `e` at `::` node `n` (`can_async(n, e)` holds): every participant moves, then
     /// the node resolves.
     pub(super) fn apply_async<F: FnMut(usize) -> usize>(&mut self, n: u32, e: u32, pick: &mut F) {
-        let i = n as usize;
         let t = std::sync::Arc::clone(&self.t);
-        let kids = &t.kids[i];
-        // Participants first: moving one must not change who takes part.
-        let mut part: Vec<usize> = Vec::new();
-        for (side, &c) in kids.iter().enumerate() {
+        // Moving one component does not change whether another takes part (the node
+        // resolves only afterwards).
+        let mut r_moved = false;
+        for (side, &c) in t.kids[n as usize].iter().enumerate() {
             if self.active[c as usize] && t.has(c, e) && self.status_of(c).is_none() {
-                part.push(side);
+                self.apply(c, e, pick);
+                r_moved |= side == 0;
             }
         }
-        for &side in &part {
-            self.apply(kids[side], e, pick);
-        }
-        let r_moved = part.first() == Some(&0);
-        let moved: Vec<usize> = part.iter().filter(|&&s| s > 0).map(|&s| s - 1).collect();
-        self.resolve_async(n, r_moved, Some(&moved));
+        self.resolve_async(n, r_moved, None);
     }
 
     /// The key of `::` node `n`: its status once ended, else `R`'s key and per slot its

@@ -1,0 +1,118 @@
+//! `::` with many slots: the paper's MultiRoom (aalborg-d1, Robuter, seed 1) monolithic
+//! (k = 3) and hybrid with k = 3, 8, 32 slots: states of the explicit parts and
+//! nanoseconds per event replaying the run's trace (own moves and reports, ε included).
+//!
+//! `cargo run --release -p tdlkit-exec --example bench_async [-- --events N]`
+
+use std::time::Instant;
+
+use tdlkit_exec::{
+    supervise, supervise_with_limit, AgentConfig, Executor, Kind, RunConfig, Supervisor,
+};
+use tdlkit_lang::{CompileOptions, Instance, Program};
+use tdlkit_sim::{platform, Behaviour, World};
+
+fn main() {
+    let a: Vec<String> = std::env::args().collect();
+    let min_events: usize = a
+        .iter()
+        .position(|x| x == "--events")
+        .and_then(|i| a.get(i + 1)?.parse().ok())
+        .unwrap_or(1_000_000);
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let prog = Program::load(root.join("examples/paper.tdl"));
+    let o = CompileOptions::default();
+    for k in [0u32, 3, 8, 32] {
+        // k = 0: the monolithic automaton (its bound is o.copies = 3).
+        let make = || -> Supervisor {
+            if k == 0 {
+                supervise(&prog, Some("MultiRoom"), &o, false).unwrap()
+            } else {
+                supervise_with_limit(&prog, Some("MultiRoom"), &o, k).unwrap()
+            }
+        };
+        let t0 = Instant::now();
+        let probe = make();
+        let build_ms = t0.elapsed().as_secs_f64() * 1e3;
+        let states = if k == 0 {
+            probe.automaton().unwrap().num_states()
+        } else {
+            let h = prog
+                .compile_hybrid(
+                    Some("MultiRoom"),
+                    &CompileOptions {
+                        copies: k,
+                        ..o.clone()
+                    },
+                )
+                .unwrap();
+            h.part_states()
+        };
+        let world = World::load(root.join("worlds/aalborg-d1.toml")).unwrap();
+        let config = RunConfig {
+            seed: 1,
+            max_time: 300.0,
+            goal: world.default_goal(),
+            agents: vec![AgentConfig {
+                name: "self".into(),
+                platform: platform("robuter").unwrap(),
+                start: world.default_start(),
+            }],
+            sample_every: 0,
+            ..RunConfig::default()
+        };
+        let mut factory = |inst: &Instance| -> Result<Box<dyn Behaviour>, String> {
+            tdlkit_sim::builtin(&inst.process).map_err(|e| e.to_string())
+        };
+        let run = Executor::with_supervisor(&prog, make(), world, config, &mut factory)
+            .unwrap()
+            .run();
+        let steps: Vec<Option<(u32, String)>> = run
+            .trace
+            .iter()
+            .filter(|e| e.kind != Kind::Unexpected)
+            .map(|e| match e.kind {
+                Kind::Controllable => None,
+                _ => {
+                    let id = probe.alphabet().id(&e.event).unwrap();
+                    let label = probe.alphabet().info(id).label.clone().unwrap();
+                    let inst = e.instance.as_deref().and_then(|n| probe.instance_index(n));
+                    Some((inst.unwrap(), label))
+                }
+            })
+            .collect();
+        let (mut events, mut nanos) = (0usize, 0u128);
+        while events < min_events {
+            let mut sup = make();
+            let t0 = Instant::now();
+            for s in &steps {
+                match s {
+                    None => loop {
+                        let (e, m) = sup.next_own_move().expect("an own move");
+                        sup.take(e, m);
+                        if !e.is_epsilon() {
+                            break;
+                        }
+                    },
+                    Some((i, label)) => {
+                        sup.report(*i, label).expect("enabled");
+                    }
+                }
+            }
+            while let Some((e, m)) = sup.next_own_move() {
+                sup.take(e, m);
+            }
+            nanos += t0.elapsed().as_nanos();
+            events += steps.len();
+        }
+        println!(
+            "{{\"task\": \"MultiRoom\", \"form\": \"{}\", \"slots\": {}, \"states\": {states}, \"instances\": {}, \"build_ms\": {build_ms:.2}, \"status\": \"{}\", \"trace\": {}, \"ns_per_event\": {:.1}}}",
+            if k == 0 { "monolithic" } else { "hybrid" },
+            if k == 0 { 3 } else { k },
+            probe.instances().len(),
+            run.summary.status,
+            steps.len(),
+            nanos as f64 / events as f64,
+        );
+    }
+}
