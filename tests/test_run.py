@@ -329,3 +329,69 @@ def test_cli_run_hybrid_writes_the_same_trace(tmp_path: Path) -> None:
         assert res.exit_code == 0, res.output
         outs.append((out / "trace.jsonl").read_text())
     assert outs[0] == outs[1] and outs[0]
+
+
+class Burst(Behaviour):
+    """Succeeds at once on its first five starts, then fails: five spawns of `::`."""
+
+    process = "Burst"
+    events = ("more", "over")
+
+    def __init__(self, instance: str) -> None:
+        super().__init__(instance)
+        self.starts = 0
+        self.fresh = False
+
+    def start(self, params: tdlkit.behaviour.Params) -> None:
+        self.starts += 1
+        self.fresh = True
+
+    def step(self, obs: Observation, dt: float) -> Step:
+        if not self.fresh:
+            return Step()
+        self.fresh = False
+        return Step(events=["more" if self.starts <= 5 else "over"])
+
+
+FAN = """
+process Burst { events start; initial idle; idle -start-> busy; busy -more-> again;
+  busy -over-> none; success again; failure none; }
+Fan := Burst<v> :: Wait(3);
+"""
+
+
+def test_max_copies_is_the_run_time_limit_of_async_recurrence(tmp_path: Path) -> None:
+    prog = tdlkit.parse(FAN, "fan.tdl")
+    bounded = run(prog, world="grasp-lab", max_time=30, behaviours=[Burst])
+    assert bounded.status == "bound"
+    assert not any("[4]" in e["event"] for e in bounded.trace)
+    wide = run(prog, world="grasp-lab", max_time=30, behaviours=[Burst], max_copies=8)
+    assert wide.status == "success", wide.trace
+    names = [e["event"] for e in wide.trace]
+    assert "Wait1[5].start" in names and "Wait1[5].done" in names
+    assert not any("[6]" in n for n in names)
+    # Prelude behaviours only: a Wait that keeps spawning 3 s Waits (about five live).
+    src = tmp_path / "spawn.tdl"
+    src.write_text("Spawn := Wait(0.5)<v> :: Wait(3);\n")
+    runner = tdlkit._core.Runner(
+        tdlkit.load(src)._inner,
+        "Spawn",
+        str(ROOT / "worlds" / "grasp-lab.toml"),
+        "labmate",
+        max_copies=32,
+    )
+    assert runner.hybrid
+    statuses = []
+    for extra in ([], ["--max-copies", "8"]):
+        out = tmp_path / ("wide" if extra else "narrow")
+        args = ["run", str(src), "--world", "grasp-lab", "--max-time", "10", "--no-figure"]
+        res = CliRunner().invoke(main, [*args, "--out", str(out), *extra])
+        assert res.exit_code in (0, 1), res.output
+        summary = json.loads((out / "summary.json").read_text())
+        events = (out / "trace.jsonl").read_text()
+        statuses.append((summary["status"], "Wait2[5].start" in events))
+    assert statuses == [("bound", False), ("timeout", True)]
+    with pytest.raises(ValueError):
+        tdlkit._core.Runner(
+            prog._inner, "Fan", str(ROOT / "worlds" / "grasp-lab.toml"), "labmate", max_copies=0
+        )

@@ -287,6 +287,13 @@ def _floats(text: str | None, n: tuple[int, ...], what: str) -> list[float] | No
     help="Interpret the task's operators on the fly instead of compiling it whole "
     "(automatic when the automaton exceeds the state limit).",
 )
+@click.option(
+    "--max-copies",
+    type=click.IntRange(1, 4096),
+    default=None,
+    help="Safety limit on live copies of each `::` (a hybrid run; default: the "
+    "analysis bound --copies).",
+)
 def run(
     file: str,
     task: str | None,
@@ -304,6 +311,7 @@ def run(
     no_figure: bool,
     supervisor_path: str | None,
     hybrid: bool,
+    max_copies: int | None,
 ) -> None:
     """Run a task on a simulated robot; write summary, trace, MCAP log and figure."""
     from tdlkit.run import run as run_task
@@ -346,6 +354,7 @@ def run(
             progress=progress,
             supervisor=guard,
             hybrid=hybrid,
+            max_copies=max_copies,
         )
     except TdlError as exc:
         _report_tdl_error(exc)

@@ -179,6 +179,7 @@ def run(
     progress_every: float = 5.0,
     supervisor: Automaton | None = None,
     hybrid: bool = False,
+    max_copies: int | None = None,
 ) -> Run:
     """Runs ``task`` of a TDL file (or program) in ``world`` on ``platform``.
 
@@ -198,6 +199,12 @@ def run(
     same events, priorities and traces as the compiled automaton. A task whose automaton
     exceeds the state limit (``E0020``, e.g. 100 behaviours in parallel) runs that way
     anyway.
+
+    ``copies`` is the analysis bound ``k`` on live copies of each ``::`` (SPEC §4), as
+    ``tdl verify`` uses it: a run reaches ``bound`` exactly where the verified automaton
+    does. ``max_copies`` instead sets the executor's safety limit: the run is hybrid, each
+    ``::`` interpreted with that many slots (cost linear in it), and ``bound`` means the
+    limit was hit. Below the limit the trace is the one ``copies = max_copies`` gives.
     """
     program = source if isinstance(source, Program) else load(source)
     wpath = world_path(world)
@@ -221,6 +228,7 @@ def run(
         sample_every=sample_every,
         supervisor=supervisor._inner if supervisor is not None else None,
         hybrid=hybrid,
+        max_copies=max_copies,
     )
     step = max(dt, progress_every) if progress is not None else max_time
     t = 0.0

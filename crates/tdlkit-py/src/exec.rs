@@ -347,7 +347,7 @@ impl PyRunner {
     #[pyo3(signature = (program, task, world, platform_name, *, start=None, agents=Vec::new(), seed=0,
                     dt=0.1, max_time=600.0, strict=false, goal=None, params=Vec::new(), copies=3,
                     behaviours=None, sample_every=1, world_source=None, overrides=Vec::new(),
-                    compiled=None, supervisor=None, hybrid=false))]
+                    compiled=None, supervisor=None, hybrid=false, max_copies=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -371,6 +371,7 @@ impl PyRunner {
         compiled: Option<PyRef<'_, crate::lang::PyCompiled>>,
         supervisor: Option<PyRef<'_, crate::PyAutomaton>>,
         hybrid: bool,
+        max_copies: Option<u32>,
     ) -> PyResult<Self> {
         let prog = program.inner();
         if prog.has_errors() {
@@ -388,10 +389,19 @@ impl PyRunner {
         };
         // The monolithic automaton, or (asked for, or when it is too large) the hybrid
         // supervisor that interprets the task's operators on the fly.
-        let sup = match compiled {
+        // `max_copies`: the run-time safety limit on live copies of each `::` (SPEC §4), a
+        // hybrid run whatever `hybrid` says; `copies` stays the analysis bound.
+        if max_copies == Some(0) {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "max_copies must be at least 1",
+            ));
+        }
+        let sup = match (compiled, max_copies) {
+            (_, Some(m)) => tdlkit_exec::supervise_with_limit(prog, task.as_deref(), &opts, m)
+                .map_err(|d| diagnostics_error(py, &d, prog.sources()))?,
             // A campaign compiles once per worker and reuses the supervisor.
-            Some(c) if !hybrid => Supervisor::new(c.inner().clone()),
-            _ => tdlkit_exec::supervise(prog, task.as_deref(), &opts, hybrid)
+            (Some(c), None) if !hybrid => Supervisor::new(c.inner().clone()),
+            (_, None) => tdlkit_exec::supervise(prog, task.as_deref(), &opts, hybrid)
                 .map_err(|d| diagnostics_error(py, &d, prog.sources()))?,
         };
         let world = match world_source {
