@@ -194,8 +194,8 @@ def run(
 
     ``progress(sim_time, state)`` is called every ``progress_every`` simulated seconds.
 
-    ``hybrid=True`` runs the task as a hybrid supervisor: its ``;``, ``:``, ``||`` and ``#``
-    are interpreted on the fly over small compiled parts (modular supervision), with the
+    ``hybrid=True`` runs the task as a hybrid supervisor: its ``;``, ``:``, ``||``, ``#``
+    and ``::`` are interpreted on the fly over small compiled parts (modular supervision), with the
     same events, priorities and traces as the compiled automaton. A task whose automaton
     exceeds the state limit (``E0020``, e.g. 100 behaviours in parallel) runs that way
     anyway.

@@ -3,8 +3,9 @@
 //! it issues controllable events.
 //!
 //! Two forms: the monolithic compiled automaton ([`Supervisor::new`]), or a hybrid task
-//! whose `;`, `:`, `||` and `#` nodes are interpreted on the fly over small explicit parts
-//! ([`Supervisor::hybrid`], see `crate::hybrid`), for tasks too large to compile whole.
+//! whose `;`, `:`, `||`, `#` and `::` nodes are interpreted on the fly over small explicit
+//! parts ([`Supervisor::hybrid`], see `crate::hybrid`), for tasks too large to compile
+//! whole or `::` with many slots.
 //! Both give the same traces: same event ids and names, same deterministic priority.
 //!
 //! Invariants: the current state is always a state of the compiled automaton (a reachable

@@ -34,7 +34,7 @@
 //! `O(|reachable tuples| · fan-out)`; everything is bounded by
 //! [`CompileOptions::max_states`] (error `E0020` beyond it). A task whose product is too
 //! large can still run: [`crate::hybrid::compile_hybrid`] compiles only its product-free
-//! parts with this compiler and leaves `;`, `:`, `||` and `#` to the executor.
+//! parts with this compiler and leaves `;`, `:`, `||`, `#` and `::` to the executor.
 
 use std::collections::HashMap;
 
