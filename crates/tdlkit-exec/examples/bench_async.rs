@@ -2,7 +2,8 @@
 //! (k = 3) and hybrid with k = 3, 8, 32 slots: states of the explicit parts and
 //! nanoseconds per event replaying the run's trace (own moves and reports, ε included).
 //!
-//! `cargo run --release -p tdlkit-exec --example bench_async [-- --events N]`
+//! `cargo run --release -p tdlkit-exec --example bench_async [-- --events N --slots K]`
+//! (`--slots 0`: the monolithic automaton only)
 
 use std::time::Instant;
 
@@ -22,31 +23,40 @@ fn main() {
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let prog = Program::load(root.join("examples/paper.tdl"));
     let o = CompileOptions::default();
+    let only: Option<u32> = a
+        .iter()
+        .position(|x| x == "--slots")
+        .and_then(|i| a.get(i + 1)?.parse().ok());
     for k in [0u32, 3, 8, 32] {
+        if only.is_some_and(|o| o != k) {
+            continue;
+        }
         // k = 0: the monolithic automaton (its bound is o.copies = 3).
+        let t0 = Instant::now();
+        let probe = if k == 0 {
+            supervise(&prog, Some("MultiRoom"), &o, false).unwrap()
+        } else {
+            supervise_with_limit(&prog, Some("MultiRoom"), &o, k).unwrap()
+        };
+        let build_ms = t0.elapsed().as_secs_f64() * 1e3;
+        // Fresh supervisors from a copy of the compiled task (not timed).
+        let compiled = probe.compiled().cloned();
+        let opts_k = CompileOptions {
+            copies: k,
+            ..o.clone()
+        };
+        let hybrid = (k > 0).then(|| prog.compile_hybrid(Some("MultiRoom"), &opts_k).unwrap());
         let make = || -> Supervisor {
-            if k == 0 {
-                supervise(&prog, Some("MultiRoom"), &o, false).unwrap()
-            } else {
-                supervise_with_limit(&prog, Some("MultiRoom"), &o, k).unwrap()
+            match (&compiled, &hybrid) {
+                (Some(c), _) => Supervisor::new(c.clone()),
+                (_, Some(h)) => Supervisor::hybrid(h.clone()),
+                _ => unreachable!(),
             }
         };
-        let t0 = Instant::now();
-        let probe = make();
-        let build_ms = t0.elapsed().as_secs_f64() * 1e3;
-        let states = if k == 0 {
-            probe.automaton().unwrap().num_states()
-        } else {
-            let h = prog
-                .compile_hybrid(
-                    Some("MultiRoom"),
-                    &CompileOptions {
-                        copies: k,
-                        ..o.clone()
-                    },
-                )
-                .unwrap();
-            h.part_states()
+        let states = match (&compiled, &hybrid) {
+            (Some(c), _) => c.automaton.num_states(),
+            (_, Some(h)) => h.part_states(),
+            _ => unreachable!(),
         };
         let world = World::load(root.join("worlds/aalborg-d1.toml")).unwrap();
         let config = RunConfig {
