@@ -13,7 +13,9 @@
 //!   have ended, the node ends with the status of the one that moved last (both at once:
 //!   `success` iff both succeeded); a `bound` operand ends it at once as `bound`;
 //! - `#`: as `||` over live pairs; the first operand to end ends the node with its status
-//!   (both at once: `success` iff both), interrupting the other.
+//!   (both at once: `success` iff both), interrupting the other;
+//! - `::`: `R` beside `k` slots of copies of `S` (see `async_rec`), as the monolithic
+//!   compiler's bounded construction, with the slots interpreted side by side.
 //!
 //! Where a part is nondeterministic on an event, [`HybridState::fire`] takes its smallest
 //! target (the monolithic supervisor takes the smallest product state; for deterministic
@@ -23,7 +25,8 @@
 //!
 //! Cost: an event that only one part has (every local event) is checked and taken at that
 //! part in `O(log d)`, and propagates upwards only while statuses change; a shared event
-//! walks down the tree along the operands whose alphabets have it. The ε-moves and the
+//! walks down from the lowest node above all its parts, along the operands whose alphabets
+//! have it (at a `::`, every live slot that has it). The ε-moves and the
 //! parts with controllable events are kept in ordered sets, so an idle tick costs `O(1)`.
 
 use std::collections::BTreeSet;
@@ -32,9 +35,10 @@ use std::sync::Arc;
 use tdlkit_automata::{EventId, Status};
 use tdlkit_lang::{Active, Hybrid, HybridNode};
 
+mod async_rec;
+
 const EPS: u32 = u32::MAX;
 const NONE: u32 = u32::MAX;
-const MULTI: u32 = u32::MAX - 1;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Kind {
@@ -43,6 +47,7 @@ enum Kind {
     Cond,
     Par,
     Dis,
+    AsyncRec,
 }
 
 /// One explicit part, with transitions in global event ids.
@@ -91,7 +96,8 @@ pub(crate) struct Tables {
     part: Vec<u32>,
     alph: Vec<Box<[u64]>>,
     parts: Vec<PartRt>,
-    /// Event → the only part node whose alphabet has it, `MULTI`, or `NONE`.
+    /// Event → the lowest node whose subtree holds every part that has it (the part
+    /// itself for a local event), or `NONE`.
     event_part: Vec<u32>,
     /// Instance → the part node it lives in.
     instance_part: Vec<u32>,
@@ -117,6 +123,11 @@ impl Tables {
                 HybridNode::Cond(a, b) => (Kind::Cond, vec![*a, *b]),
                 HybridNode::Par(a, b) => (Kind::Par, vec![*a, *b]),
                 HybridNode::Dis(a, b) => (Kind::Dis, vec![*a, *b]),
+                HybridNode::AsyncRec(a, copies) => {
+                    let mut v = vec![*a];
+                    v.extend_from_slice(copies);
+                    (Kind::AsyncRec, v)
+                }
             };
             kind.push(k);
             kids.push(c.into_boxed_slice());
@@ -129,6 +140,22 @@ impl Tables {
                 side[k as usize] = j as u32;
             }
         }
+        let mut depth = vec![0u32; n];
+        for i in 1..n {
+            if parent[i] != NONE {
+                depth[i] = depth[parent[i] as usize] + 1;
+            }
+        }
+        let lca = |mut a: u32, mut b: u32| {
+            while a != b {
+                if depth[a as usize] >= depth[b as usize] {
+                    a = parent[a as usize];
+                } else {
+                    b = parent[b as usize];
+                }
+            }
+            a
+        };
         // Alphabets bottom-up: children have larger ids than their parent (preorder).
         let mut alph: Vec<Box<[u64]>> = vec![vec![0u64; words].into_boxed_slice(); n];
         let mut event_part = vec![NONE; ne];
@@ -139,7 +166,11 @@ impl Tables {
                 for &e in &p.events {
                     alph[i][e.index() / 64] |= 1 << (e.index() % 64);
                     let slot = &mut event_part[e.index()];
-                    *slot = if *slot == NONE { i as u32 } else { MULTI };
+                    *slot = if *slot == NONE {
+                        i as u32
+                    } else {
+                        lca(*slot, i as u32)
+                    };
                 }
                 for row in &p.prov {
                     for a in row.iter() {
@@ -241,7 +272,7 @@ pub struct HybridState {
     t: Arc<Tables>,
     /// Parts: the current state; `;`/`:`: the current operand.
     q: Vec<u32>,
-    /// `||`/`#`: the joint terminal status once ended.
+    /// `||`/`#`/`::`: the joint terminal status once ended.
     term: Vec<Option<Status>>,
     active: Vec<bool>,
     eps: BTreeSet<u32>,
@@ -299,7 +330,7 @@ impl HybridState {
                     }
                 }
             }
-            Kind::Par | Kind::Dis => self.term[i],
+            Kind::Par | Kind::Dis | Kind::AsyncRec => self.term[i],
         }
     }
 
@@ -333,7 +364,7 @@ impl HybridState {
                     self.q[i] == 0 && self.status_of(self.t.kids[i][0]) == Some(Status::Success),
                     false,
                 ),
-                Kind::Par | Kind::Dis => (false, false),
+                Kind::Par | Kind::Dis | Kind::AsyncRec => (false, false),
             }
         };
         if eps {
@@ -367,6 +398,7 @@ impl HybridState {
                 self.enter(r);
                 self.resolve(n, None);
             }
+            Kind::AsyncRec => self.enter_async(n),
         }
         self.refresh(n);
     }
@@ -422,8 +454,10 @@ impl HybridState {
             if p == NONE || self.status_of(c).is_none() {
                 return;
             }
-            if matches!(self.t.kind[p as usize], Kind::Par | Kind::Dis) {
-                self.resolve(p, Some(self.t.side[c as usize]));
+            match self.t.kind[p as usize] {
+                Kind::Par | Kind::Dis => self.resolve(p, Some(self.t.side[c as usize])),
+                Kind::AsyncRec => self.resolve_async_child(p, self.t.side[c as usize]),
+                _ => {}
             }
             self.refresh(p);
             c = p;
@@ -453,6 +487,7 @@ impl HybridState {
                     (false, false) => false,
                 }
             }
+            Kind::AsyncRec => self.can_async(n, e),
         }
     }
 
@@ -497,6 +532,7 @@ impl HybridState {
                 };
                 self.resolve(n, Some(moved));
             }
+            Kind::AsyncRec => self.apply_async(n, e, pick),
         }
         self.refresh(n);
     }
@@ -507,9 +543,10 @@ impl HybridState {
             return false;
         }
         let g = e.0;
+        // Above the lowest common node of the event's parts only one child has it, so the
+        // node's ancestors are live (and follow) whenever it is active.
         match self.t.event_part[e.index()] {
             NONE => false,
-            MULTI => self.status_of(0).is_none() && self.can(0, g),
             p => self.active[p as usize] && self.can(p, g),
         }
     }
@@ -519,13 +556,9 @@ impl HybridState {
         if !self.enables(e) {
             return false;
         }
-        match self.t.event_part[e.index()] {
-            MULTI => self.apply(0, e.0, &mut |_| 0),
-            p => {
-                self.apply(p, e.0, &mut |_| 0);
-                self.propagate_up(p);
-            }
-        }
+        let p = self.t.event_part[e.index()];
+        self.apply(p, e.0, &mut |_| 0);
+        self.propagate_up(p);
         true
     }
 
@@ -552,13 +585,9 @@ impl HybridState {
                 pos += 1;
                 c
             };
-            match self.t.event_part[e.index()] {
-                MULTI => s.apply(0, e.0, &mut pick),
-                p => {
-                    s.apply(p, e.0, &mut pick);
-                    s.propagate_up(p);
-                }
-            }
+            let p = self.t.event_part[e.index()];
+            s.apply(p, e.0, &mut pick);
+            s.propagate_up(p);
             out.push(s);
             loop {
                 match picks.last_mut() {
@@ -617,7 +646,7 @@ impl HybridState {
                 self.q[i] += 1;
                 self.enter(self.t.kids[i][self.q[i] as usize]);
             }
-            Kind::Par | Kind::Dis => return,
+            Kind::Par | Kind::Dis | Kind::AsyncRec => return,
         }
         self.refresh(n);
         self.propagate_up(n);
@@ -681,6 +710,7 @@ impl HybridState {
                     self.key_into(self.t.kids[i][1], out);
                 }
             },
+            Kind::AsyncRec => self.key_async(n, out),
         }
     }
 
@@ -699,6 +729,15 @@ impl HybridState {
                 if self.term[i].is_none() {
                     self.active_into(self.t.kids[i][0], out);
                     self.active_into(self.t.kids[i][1], out);
+                }
+            }
+            Kind::AsyncRec => {
+                if self.term[i].is_none() {
+                    for &k in self.t.kids[i].iter() {
+                        if self.active[k as usize] {
+                            self.active_into(k, out);
+                        }
+                    }
                 }
             }
         }
