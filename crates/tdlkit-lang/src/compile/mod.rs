@@ -1,0 +1,316 @@
+//! The compiler: a checked task to a supervisor automaton (SPEC §1–2).
+//!
+//! Last stage of the front end: `Program → **automaton**`. The task is first expanded into
+//! a tree of [`Node`]s (task uses inlined, agent subscripts resolved, every leaf given its
+//! instance name), then each node is compiled bottom-up into a small mutable generator
+//! ([`Gen`]: adjacency lists, statuses, per-state provenance), and the root generator is
+//! converted once into a [`tdlkit_automata::Automaton`].
+//!
+//! # Instance naming
+//!
+//! Leaves are numbered per process in left-to-right order of the expanded task:
+//! `GoTo1`, `GoTo2`, `Detect1`. A leaf inside the right operand of a bounded `::` is
+//! compiled once per slot `j ∈ 1..=k`, as instance `GoTo1[j]` (nested copies append more
+//! slots: `GoTo1[2][1]`). Event names:
+//!
+//! | scope  | name                | e.g.               |
+//! |--------|---------------------|--------------------|
+//! | local  | `<instance>.<event>`| `GoTo1.at_goal`, `GoTo1[2].start` |
+//! | shared | `<agent>.<event>`   | `A.obst`, `self.obst` |
+//! | global | `<event>`           | `obst`             |
+//!
+//! A leaf without subscript runs on the task's agent (`self` unless the task itself is
+//! used as `T_A`, or [`CompileOptions::default_agent`] says otherwise).
+//!
+//! # Operators
+//!
+//! `;`, `:`, `;;` are disjoint unions with ε-edges; `||` and `#` are on-the-fly products
+//! over reachable pairs with the withdrawal and disabling rules of SPEC §2; `::` is an
+//! on-the-fly product of `R` and `k` slot copies of `S`, with the bound state. Terminal
+//! states of a product are merged into one state per status.
+//!
+//! # Complexity
+//! Linear in the size of the result for `;`, `:`, `;;`; products cost
+//! `O(|reachable tuples| · fan-out)`; everything is bounded by
+//! [`CompileOptions::max_states`] (error `E0020` beyond it). A task whose product is too
+//! large can still run: [`crate::hybrid::compile_hybrid`] compiles only its product-free
+//! parts with this compiler and leaves `;`, `:`, `||`, `#` and `::` to the executor.
+
+use std::collections::HashMap;
+
+use rustc_hash::FxHashMap;
+use serde::Serialize;
+use tdlkit_automata::{
+    Alphabet, Automaton, AutomatonBuilder, EventId, EventInfo, Scope, StateId, Status,
+};
+
+use crate::ast::{ArgKind, BinOp, BindOp, Expr, ExprKind};
+use crate::diag::{codes, Diagnostic};
+use crate::program::{Program, Resolved};
+use crate::span::{FileId, Span};
+
+/// The ε label inside [`Gen`].
+pub(crate) const EPS: u32 = u32::MAX;
+/// An empty `::` slot.
+const EMPTY: u32 = u32::MAX;
+/// Deepest nesting of task uses inlined into one another.
+pub const MAX_TASK_DEPTH: usize = 64;
+
+/// Options of [`compile`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CompileOptions {
+    /// The bound `k` on live copies of `S` in `R :: S` (default 3).
+    pub copies: u32,
+    /// The agent of leaves without a subscript (default `self`).
+    pub default_agent: String,
+    /// Minimise the result (status-preserving, via the engine). Provenance is then
+    /// unavailable, because minimisation merges states.
+    pub minimize: bool,
+    /// The most states any intermediate generator may have (default 2 000 000).
+    pub max_states: usize,
+}
+
+impl Default for CompileOptions {
+    fn default() -> Self {
+        CompileOptions {
+            copies: 3,
+            default_agent: "self".into(),
+            minimize: false,
+            max_states: 2_000_000,
+        }
+    }
+}
+
+/// One instance of an elementary process in the compiled task.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Instance {
+    /// The instance name, e.g. `GoTo1` or `GoTo1[2]`.
+    pub name: String,
+    /// The process it instantiates.
+    pub process: String,
+    /// The agent it runs on.
+    pub agent: String,
+    /// The innermost `::` slot it belongs to, if any.
+    pub copy: Option<u32>,
+    /// The file of the leaf.
+    #[serde(skip)]
+    pub file: FileId,
+    /// The leaf's span in that file.
+    pub span: Span,
+    /// The leaf's arguments in source form (task parameters substituted).
+    pub args: Vec<String>,
+    /// The variables it binds (`<v>`).
+    pub binds: Vec<String>,
+    /// The local state names of the process, indexed by [`Active::state`].
+    pub states: Vec<String>,
+}
+
+/// An instance that is live in a compiled state, and its local state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+pub struct Active {
+    /// Index into [`Compiled::instances`].
+    pub instance: u32,
+    /// The instance's local state (index into [`Instance::states`]).
+    pub state: u32,
+}
+
+/// The result of compiling a task.
+#[derive(Clone, Debug)]
+pub struct Compiled {
+    /// The task's name.
+    pub task: String,
+    /// The supervisor automaton.
+    pub automaton: Automaton,
+    /// Every instance, in order of creation.
+    pub instances: Vec<Instance>,
+    provenance: Option<Provenance>,
+}
+
+impl Compiled {
+    /// The instances live in state `s` with their local states (an instance is live from
+    /// the moment its leaf is entered until it reaches a final state or is interrupted).
+    /// `None` if the automaton was minimised or `s` is out of range.
+    pub fn active(&self, s: StateId) -> Option<&[Active]> {
+        self.provenance.as_ref()?.get(s.index()).map(|b| &b[..])
+    }
+
+    /// Whether per-state provenance is available (not after minimisation).
+    pub fn has_provenance(&self) -> bool {
+        self.provenance.is_some()
+    }
+
+    /// A readable name for state `s`: `GoTo1:moving, Detect1:watching`, or its status.
+    pub fn describe_state(&self, s: StateId) -> String {
+        if let Some(st) = self.automaton.status(s) {
+            return st.as_str().to_owned();
+        }
+        match self.active(s) {
+            Some(a) if !a.is_empty() => a
+                .iter()
+                .map(|x| {
+                    let i = &self.instances[x.instance as usize];
+                    format!("{}:{}", i.name, i.states[x.state as usize])
+                })
+                .collect::<Vec<_>>()
+                .join(", "),
+            Some(_) => "-".to_owned(),
+            None => format!("s{}", s.0),
+        }
+    }
+}
+
+mod expand;
+mod gen;
+
+pub(crate) use expand::Expander;
+pub use expand::Node;
+pub(crate) use gen::{accessible, Compiler, Gen};
+
+/// Compiles `task` (or the root file's only task) of a checked program.
+///
+/// # Errors
+/// The program's errors if it has any; `E0019` for a missing or ambiguous task; `E0020`
+/// if a generator exceeds [`CompileOptions::max_states`]; `E0005` for task uses nested
+/// deeper than [`MAX_TASK_DEPTH`].
+pub fn compile(
+    prog: &Program,
+    task: Option<&str>,
+    opts: &CompileOptions,
+) -> Result<Compiled, Vec<Diagnostic>> {
+    let (t, tree) = expand_task(prog, task, opts)?;
+    compile_node(prog, &t.name, &tree, opts).map_err(|d| vec![d])
+}
+
+/// The program's errors, else the selected task and its expanded tree: the first step of
+/// every compilation.
+pub(crate) fn expand_task<'p>(
+    prog: &'p Program,
+    task: Option<&str>,
+    opts: &CompileOptions,
+) -> Result<(&'p crate::program::TaskDef, Node), Vec<Diagnostic>> {
+    if prog.has_errors() {
+        return Err(prog
+            .diagnostics()
+            .iter()
+            .filter(|d| d.is_error())
+            .cloned()
+            .collect());
+    }
+    let t = prog.select_task(task).map_err(|d| vec![d])?;
+    let mut ex = Expander {
+        prog,
+        counters: HashMap::new(),
+        depth: 0,
+    };
+    let tree = ex
+        .expand(&t.body, t.file, &opts.default_agent, &HashMap::new())
+        .map_err(|d| vec![d])?;
+    Ok((t, tree))
+}
+
+/// Expands a task into its [`Node`] tree (for tools that want the instance tree).
+///
+/// # Errors
+/// As [`compile`], without the size limits.
+pub fn expand(
+    prog: &Program,
+    task: Option<&str>,
+    opts: &CompileOptions,
+) -> Result<Node, Vec<Diagnostic>> {
+    expand_task(prog, task, opts).map(|(_, tree)| tree)
+}
+
+fn compile_node(
+    prog: &Program,
+    name: &str,
+    tree: &Node,
+    opts: &CompileOptions,
+) -> Result<Compiled, Diagnostic> {
+    let mut c = Compiler::new(prog, opts);
+    let mut g = accessible(c.node(tree, &[])?);
+    let automaton = to_automaton(&c.events.infos, &g, None).map_err(|e| {
+        Diagnostic::error(codes::TOO_LARGE, format!("cannot build the automaton: {e}"))
+    })?;
+    let mut compiled = Compiled {
+        task: name.to_owned(),
+        automaton,
+        instances: c.instances,
+        provenance: Some(std::mem::take(&mut g.prov)),
+    };
+    if opts.minimize {
+        let cfg = tdlkit_automata::Config {
+            max_states: opts.max_states,
+        };
+        compiled.automaton =
+            tdlkit_automata::minimize_with(&compiled.automaton, &cfg).map_err(|e| {
+                Diagnostic::error(
+                    codes::TOO_LARGE,
+                    format!("cannot minimise the automaton: {e}"),
+                )
+            })?;
+        compiled.provenance = None;
+    }
+    Ok(compiled)
+}
+
+/// Converts `g` into an engine automaton. With `marked = Some(st)`, only states of status
+/// `st` are marked (used to compare languages status by status).
+pub(crate) fn to_automaton(
+    infos: &[EventInfo],
+    g: &Gen,
+    marked: Option<Status>,
+) -> Result<Automaton, tdlkit_automata::Error> {
+    let mut alpha = Alphabet::new();
+    let mut map = vec![EventId::EPSILON; infos.len()];
+    for &e in &g.alphabet {
+        map[e as usize] = alpha.insert(infos[e as usize].clone())?;
+    }
+    let mut b = AutomatonBuilder::new(alpha);
+    b.add_states(g.len());
+    if g.len() > 0 {
+        b.set_initial(StateId(g.initial));
+    }
+    for (q, row) in g.trans.iter().enumerate() {
+        for &(e, t) in row {
+            let ev = if e == EPS {
+                EventId::EPSILON
+            } else {
+                map[e as usize]
+            };
+            b.add_transition(StateId(q as u32), ev, StateId(t));
+        }
+    }
+    if marked.is_some() {
+        b.explicit_marking();
+    }
+    for (q, st) in g.status.iter().enumerate() {
+        if let Some(st) = st {
+            b.set_status(StateId(q as u32), *st);
+            if let Some(m) = marked {
+                b.set_marked(StateId(q as u32), *st == m);
+            }
+        }
+    }
+    b.build()
+}
+
+/// Per-state lists of live instances.
+type Provenance = Vec<Box<[Active]>>;
+
+/// Test support: compile a task and return one automaton per status, each marking only the
+/// states of that status (success, failure, bound), to compare languages status by status.
+#[doc(hidden)]
+pub fn compile_by_status(
+    prog: &Program,
+    task: Option<&str>,
+    opts: &CompileOptions,
+) -> Result<[Automaton; 3], Vec<Diagnostic>> {
+    let (_, tree) = expand_task(prog, task, opts)?;
+    let mut c = Compiler::new(prog, opts);
+    let g = accessible(c.node(&tree, &[]).map_err(|d| vec![d])?);
+    let err = |e: tdlkit_automata::Error| vec![Diagnostic::error(codes::TOO_LARGE, e.to_string())];
+    let a = to_automaton(&c.events.infos, &g, Some(Status::Success)).map_err(err)?;
+    let b = to_automaton(&c.events.infos, &g, Some(Status::Failure)).map_err(err)?;
+    let d = to_automaton(&c.events.infos, &g, Some(Status::Bound)).map_err(err)?;
+    Ok([a, b, d])
+}
