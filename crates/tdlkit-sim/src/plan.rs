@@ -38,7 +38,7 @@ impl Default for PlanConfig {
         PlanConfig {
             resolution: 0.1,
             clearance: 0.45,
-            approach: 1.5,
+            approach: 3.0,
             exit: 0.9,
             max_cells: 4_000_000,
         }

@@ -23,7 +23,7 @@
 //!
 //! Waiting longer than `leg_timeout` (default 300 s) fails with `not_accessible`. A start
 //! with a different goal plans afresh. Named options: `clearance` (platform radius + 0.07 m),
-//! `approach` (1.5 m), `exit` (0.9 m), `resolution` (0.1 m), `leg_tolerance`,
+//! `approach` (3 m), `exit` (0.9 m), `resolution` (0.1 m), `leg_tolerance`,
 //! `leg_timeout`.
 
 use super::{point_param, Behaviour, BehaviourError, Observation, Params, Step, Value};
@@ -96,7 +96,7 @@ impl Behaviour for Plan {
             .named("clearance")
             .map(|_| p.number("Plan", "clearance", 0.45))
             .transpose()?;
-        self.approach = p.number("Plan", "approach", 1.5)?;
+        self.approach = p.number("Plan", "approach", 3.0)?;
         self.exit = p.number("Plan", "exit", 0.9)?;
         self.resolution = p.number("Plan", "resolution", 0.1)?;
         self.leg_tolerance = p.number("Plan", "leg_tolerance", 0.6)?;
