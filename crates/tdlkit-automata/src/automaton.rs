@@ -40,6 +40,16 @@ pub enum Status {
 }
 
 impl Status {
+    /// The status of components that terminate in one step (SPEC §2): `bound` if either is,
+    /// else `success` iff both succeeded.
+    pub fn joint(self, other: Status) -> Status {
+        match (self, other) {
+            (Status::Bound, _) | (_, Status::Bound) => Status::Bound,
+            (Status::Success, Status::Success) => Status::Success,
+            _ => Status::Failure,
+        }
+    }
+
     /// The lowercase name used in JSON.
     pub fn as_str(self) -> &'static str {
         match self {

@@ -279,16 +279,6 @@ pub struct HybridState {
     ctl: BTreeSet<u32>,
 }
 
-fn joint(a: Status, b: Status) -> Status {
-    if a == Status::Bound || b == Status::Bound {
-        Status::Bound
-    } else if a == Status::Success && b == Status::Success {
-        Status::Success
-    } else {
-        Status::Failure
-    }
-}
-
 impl HybridState {
     pub(crate) fn new(t: Arc<Tables>) -> HybridState {
         let n = t.kind.len();
@@ -432,7 +422,7 @@ impl HybridState {
             (Some(a), Some(b)) => Some(match moved {
                 Some(0) => a,
                 Some(1) => b,
-                _ => joint(a, b),
+                _ => a.joint(b),
             }),
             (Some(a), None) if self.t.kind[i] == Kind::Dis => Some(a),
             (None, Some(b)) if self.t.kind[i] == Kind::Dis => Some(b),

@@ -19,7 +19,7 @@
 
 use tdlkit_automata::Status;
 
-use super::{joint, HybridState};
+use super::HybridState;
 
 impl HybridState {
     /// The slot children of `::` node `n` (copy `j` at index `j - 1`).
@@ -64,7 +64,7 @@ impl HybridState {
             return;
         }
         let mut done: Option<Status> = None;
-        let mut add = |st: Status| done = Some(done.map_or(st, |d| joint(d, st)));
+        let mut add = |st: Status| done = Some(done.map_or(st, |d| d.joint(st)));
         let r = self.t.kids[i][0];
         let k = self.slots(n).len();
         let range = match moved {

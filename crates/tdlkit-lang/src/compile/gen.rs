@@ -84,16 +84,6 @@ enum Moved {
     Both,
 }
 
-fn joint(a: Status, b: Status) -> Status {
-    if a == Status::Bound || b == Status::Bound {
-        Status::Bound
-    } else if a == Status::Success && b == Status::Success {
-        Status::Success
-    } else {
-        Status::Failure
-    }
-}
-
 /// Lazily created terminal states of a product, one per status.
 #[derive(Default)]
 struct Terminals {
@@ -321,7 +311,7 @@ impl<'p> Compiler<'p> {
                 (Some(a), Some(b)) => Some(match moved {
                     Some(Moved::Left) => a,
                     Some(Moved::Right) => b,
-                    Some(Moved::Both) | None => joint(a, b),
+                    Some(Moved::Both) | None => a.joint(b),
                 }),
                 (Some(a), None) if disabling => Some(a),
                 (None, Some(b)) if disabling => Some(b),
@@ -416,7 +406,7 @@ impl<'p> Compiler<'p> {
                        moved_slots: &[usize]|
          -> u32 {
             let mut done: Option<Status> = None;
-            let mut add_done = |st: Status| done = Some(done.map_or(st, |d| joint(d, st)));
+            let mut add_done = |st: Status| done = Some(done.map_or(st, |d| d.joint(st)));
             for &j in moved_slots {
                 let q = t[j + 1];
                 match copies[j].status[q as usize] {
