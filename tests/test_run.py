@@ -395,3 +395,18 @@ def test_max_copies_is_the_run_time_limit_of_async_recurrence(tmp_path: Path) ->
         tdlkit._core.Runner(
             prog._inner, "Fan", str(ROOT / "worlds" / "grasp-lab.toml"), "labmate", max_copies=0
         )
+
+
+def test_cli_run_refuses_bad_numbers_and_unwritable_outputs(tmp_path: Path) -> None:
+    # Found by a sweep of hostile invocations: a negative seed was an OverflowError
+    # traceback, an unwritable --out a TdlkitIOError traceback, a negative --max-time a run.
+    base = ["run", str(PAPER), "--task", "Agent", "--world", "grasp-lab", "--no-figure"]
+    for extra, code, text in [
+        (["--seed", "-1"], 2, "--seed"),
+        (["--max-time", "-5"], 2, "--max-time"),
+        (["--max-time", "1", "--out", "/proc/tdlkit-cannot-write-here"], 1, "/proc/tdlkit"),
+    ]:
+        res = CliRunner().invoke(main, [*base, *extra])
+        assert res.exit_code == code, (extra, res.output)
+        assert text in res.output and "Traceback" not in res.output, res.output
+        assert res.exception is None or isinstance(res.exception, SystemExit), res.exception

@@ -263,11 +263,16 @@ def _floats(text: str | None, n: tuple[int, ...], what: str) -> list[float] | No
 @click.option("--task", default=None)
 @click.option("--world", required=True, help="A world file or a name under worlds/.")
 @click.option("--platform", default="labmate", help="labmate or robuter.")
-@click.option("--seed", type=int, default=0)
+@click.option("--seed", type=click.IntRange(0, 2**64 - 1), default=0)
 @click.option("--start", default=None, help="x,y,θ in metres and radians.")
 @click.option("--goal", default=None, help="x,y in metres.")
 @click.option("--param", "params", multiple=True, help="A task parameter: name=value.")
-@click.option("--max-time", type=float, default=600.0, help="Simulated seconds.")
+@click.option(
+    "--max-time",
+    type=click.FloatRange(0.0, 1e7, min_open=True),
+    default=600.0,
+    help="Simulated seconds.",
+)
 @click.option("--strict", is_flag=True, help="Fail on the first unexpected event.")
 @click.option("--copies", type=click.IntRange(1, 64), default=3)
 @click.option(
@@ -362,7 +367,12 @@ def run(
         _fail(str(exc))
     if progress_on:
         click.echo("", err=True)
-    target = result.write(out or "out/run", figure=not no_figure)
+    try:
+        target = result.write(out or "out/run", figure=not no_figure)
+    except TdlkitError as exc:
+        _fail(str(exc))
+    except OSError as exc:
+        _fail(f"{out or 'out/run'}: {exc.strerror or exc}")
     s = result.summary
     click.echo(
         f"{result.task or 'task'}: {s['status']} in {s['sim_time']:.1f} s, "
@@ -440,7 +450,7 @@ def synth(
     help="Local worker processes (default: one per core).",
 )
 @click.option("--scheduler", default=None, help="A Dask scheduler, tcp://HOST:PORT.")
-@click.option("--seed", type=int, default=0)
+@click.option("--seed", type=click.IntRange(0, 2**64 - 1), default=0)
 @click.option("--preset", type=click.Choice(["paper", "improved"]), default="paper")
 @click.option("--out", default="out/experiment")
 @click.option("--resume", is_flag=True, help="Keep finished rows of --out and run the rest.")
