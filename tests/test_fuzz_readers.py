@@ -114,6 +114,13 @@ def test_world_files(tmp_path_factory: pytest.TempPathFactory, text: str) -> Non
         assert str(p) in str(e) or "w.toml" in str(e), str(e)
 
 
+def test_a_binary_series_file_is_a_clear_error(tmp_path: Path) -> None:
+    p = tmp_path / "bin.toml"
+    p.write_bytes(bytes(range(256)) * 2)
+    with pytest.raises(ExperimentError, match="not UTF-8"):
+        load_series(p)
+
+
 @FUZZ
 @given(text=mutated(SERIES))
 def test_series_files(tmp_path_factory: pytest.TempPathFactory, text: str) -> None:

@@ -158,7 +158,15 @@ def load_series(name_or_path: str | os.PathLike[str]) -> Series:
         )
     src = str(p)
     try:
-        doc = tomllib.loads(p.read_text(encoding="utf-8"))
+        content = p.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise ExperimentError(
+            f"{src}: not UTF-8 text (byte {exc.start}); a series file is TOML", path=src
+        ) from None
+    except OSError as exc:
+        raise ExperimentError(f"{src}: {exc.strerror or exc}", path=src) from None
+    try:
+        doc = tomllib.loads(content)
     except tomllib.TOMLDecodeError as exc:
         raise ExperimentError(
             f"{src}: {exc}", path=src, line=getattr(exc, "lineno", None)
