@@ -410,3 +410,9 @@ def test_cli_run_refuses_bad_numbers_and_unwritable_outputs(tmp_path: Path) -> N
         assert res.exit_code == code, (extra, res.output)
         assert text in res.output and "Traceback" not in res.output, res.output
         assert res.exception is None or isinstance(res.exception, SystemExit), res.exception
+
+
+@pytest.mark.parametrize("kw", [{"seed": -1}, {"seed": 2**64}, {"max_time": 0.0}, {"dt": -0.1}])
+def test_run_refuses_out_of_range_numbers_with_a_run_error(kw: dict[str, float]) -> None:
+    with pytest.raises(RunError):
+        run(PAPER, "Agent", world="grasp-lab", **kw)  # type: ignore[arg-type]

@@ -28,7 +28,7 @@ from typing import Any
 from tdlkit import _core
 from tdlkit.automaton import Automaton, _write_text
 from tdlkit.behaviour import Behaviour, adapters
-from tdlkit.errors import TdlkitIOError, WorldError
+from tdlkit.errors import RunError, TdlkitIOError, WorldError
 from tdlkit.lang import Program, load
 
 ROOT = Path(__file__).resolve().parent.parent.parent
@@ -206,6 +206,12 @@ def run(
     ``::`` interpreted with that many slots (cost linear in it), and ``bound`` means the
     limit was hit. Below the limit the trace is the one ``copies = max_copies`` gives.
     """
+    if not 0 <= seed < 2**64:
+        raise RunError(f"seed must be in [0, 2^64), got {seed}", field="seed")
+    if not (max_time > 0 and dt > 0):
+        raise RunError(
+            f"max_time and dt must be positive, got {max_time} and {dt}", field="max_time"
+        )
     program = source if isinstance(source, Program) else load(source)
     wpath = world_path(world)
     extra = [(name, plat, _pose(pose)) for name, (plat, pose) in (agents or {}).items()]
