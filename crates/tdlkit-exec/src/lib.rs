@@ -38,14 +38,40 @@ pub fn supervise(
     opts: &CompileOptions,
     hybrid: bool,
 ) -> Result<Supervisor, Vec<Diagnostic>> {
-    if !hybrid {
-        match program.compile(task, opts) {
-            Ok(c) => return Ok(Supervisor::new(c)),
-            Err(d) if d.iter().any(|d| d.code == codes::TOO_LARGE) => {}
-            Err(d) => return Err(d),
+    if hybrid {
+        return program.compile_hybrid(task, opts).map(Supervisor::hybrid);
+    }
+    // The hybrid form is cheap (its parts are product-free): when even a generous fraction
+    // of the product bound of its parts is beyond the state limit, the monolithic compile
+    // would only fill memory before failing with E0020 (seconds and gigabytes for 100
+    // behaviours in parallel), so go hybrid at once. Both forms run the same traces.
+    if let Ok(h) = program.compile_hybrid(task, opts) {
+        if product_bound(&h, 0) > 1e3 * opts.max_states as f64 {
+            return Ok(Supervisor::hybrid(h));
         }
     }
-    program.compile_hybrid(task, opts).map(Supervisor::hybrid)
+    match program.compile(task, opts) {
+        Ok(c) => Ok(Supervisor::new(c)),
+        Err(d) if d.iter().any(|d| d.code == codes::TOO_LARGE) => {
+            program.compile_hybrid(task, opts).map(Supervisor::hybrid)
+        }
+        Err(d) => Err(d),
+    }
+}
+
+/// An upper bound on the states of the monolithic automaton of node `n` of `h`: sums for
+/// `;` and `:`, products for `||`, `#` and `::` (saturating at infinity).
+fn product_bound(h: &tdlkit_lang::Hybrid, n: u32) -> f64 {
+    use tdlkit_lang::HybridNode as N;
+    match &h.nodes[n as usize] {
+        N::Part(p) => h.parts[*p as usize].automaton.num_states() as f64,
+        N::Seq(kids) => kids.iter().map(|&k| product_bound(h, k)).sum(),
+        N::Cond(a, b) => product_bound(h, *a) + product_bound(h, *b),
+        N::Par(a, b) | N::Dis(a, b) => product_bound(h, *a) * product_bound(h, *b),
+        N::AsyncRec(r, copies) => copies.iter().fold(product_bound(h, *r), |acc, &c| {
+            acc * (product_bound(h, c) + 1.0)
+        }),
+    }
 }
 
 /// A hybrid supervisor whose `::` nodes run with up to `max_copies` live copies each: the
