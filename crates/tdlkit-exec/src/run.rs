@@ -466,6 +466,11 @@ impl Executor {
             }
             let a = self.slots[i as usize].agent;
             let now = self.now();
+            for f in &step.free {
+                self.agents[a]
+                    .memory
+                    .clear_cone(f.apex, f.heading, f.half_width, f.range);
+            }
             if !step.obstacles.is_empty() {
                 self.agents[a].memory.insert(&step.obstacles, now);
                 self.agents[a].detected.extend_from_slice(&step.obstacles);

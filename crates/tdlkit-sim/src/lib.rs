@@ -32,7 +32,7 @@ mod sim;
 mod world;
 
 pub use behaviour::{
-    builtin, Behaviour, BehaviourError, Observation, Params, Step, Value, BUILTIN_NAMES,
+    builtin, Behaviour, BehaviourError, FreeCone, Observation, Params, Step, Value, BUILTIN_NAMES,
 };
 pub use geom::{
     point_in_polygon, ray_circle, ray_segment, wrap_angle, Aabb, Circle, Pose, Segment, Vec2,

@@ -154,6 +154,33 @@ impl ObstacleMemory {
         out
     }
 
+    /// Forgets the cells inside a free cone: apex `apex`, axis `heading`, half-angle `half`,
+    /// up to `range` — space a sonar has just seen through to a farther echo (the clearing
+    /// half of an occupancy-grid update, after Moravec and Elfes). Returns how many went.
+    pub fn clear_cone(&mut self, apex: Vec2, heading: f64, half: f64, range: f64) -> usize {
+        if range <= 0.0 || half <= 0.0 {
+            return 0;
+        }
+        let lo = self.key(apex - Vec2::new(range, range));
+        let hi = self.key(apex + Vec2::new(range, range));
+        let (s, c) = heading.sin_cos();
+        let cos_half = half.cos();
+        let mut gone = Vec::new();
+        for ix in lo.0..=hi.0 {
+            for (&k, _) in self.cells.range((ix, lo.1)..=(ix, hi.1)) {
+                let v = self.centre(k) - apex;
+                let d = v.norm();
+                if d < range && d > 1e-9 && (v.x * c + v.y * s) / d >= cos_half {
+                    gone.push(k);
+                }
+            }
+        }
+        for k in &gone {
+            self.cells.remove(k);
+        }
+        gone.len()
+    }
+
     /// Whether a cell within `r` of `p` is occupied.
     pub fn any_within(&self, p: Vec2, r: f64) -> bool {
         !self.near(p, r).is_empty()
@@ -163,6 +190,27 @@ impl ObstacleMemory {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn clear_cone_forgets_only_the_cells_inside_the_cone() {
+        let mut m = ObstacleMemory::new(0.2);
+        // On the axis at 1 m, off the axis at 1 m (30° out), on the axis beyond the range.
+        let (on, off, far) = (
+            Vec2::new(1.05, 0.05),
+            Vec2::new(0.95, 0.55),
+            Vec2::new(2.05, 0.05),
+        );
+        m.insert(&[on, off, far], 1.0);
+        assert_eq!(m.clear_cone(Vec2::ZERO, 0.0, 10f64.to_radians(), 1.5), 1);
+        assert!(m.near(on, 0.15).is_empty());
+        assert_eq!(m.near(off, 0.15).len(), 1, "outside the half-angle");
+        assert_eq!(m.near(far, 0.15).len(), 1, "beyond the range");
+        assert_eq!(
+            m.clear_cone(Vec2::ZERO, std::f64::consts::PI, 0.5, 5.0),
+            0,
+            "behind"
+        );
+    }
 
     #[test]
     fn transform_moves_every_cell_with_the_frame() {

@@ -286,6 +286,36 @@ fn detect_reports_a_box_ahead_with_its_cells() {
 }
 
 #[test]
+fn detect_by_sonar_reports_the_space_before_each_echo_as_free() {
+    // The Robuter detects by sonar: every echo within range comes with a free cone that
+    // ends short of it, so the executor can forget stale cells the beam has seen through.
+    let mut rig = Rig::new(world("box_ahead"), "robuter", 10);
+    let mut bs = vec![started("Detect", Params::new())];
+    let steps = rig.tick(&mut bs, 0.1);
+    let s = &steps[0];
+    assert_eq!(s.events, ["obst"]);
+    assert!(!s.free.is_empty());
+    for f in &s.free {
+        // No echo point lies inside a free cone.
+        for p in &s.obstacles {
+            let v = *p - f.apex;
+            let inside = v.norm() < f.range
+                && (v.angle() - f.heading).sin().abs() < f.half_width.sin()
+                && (v.angle() - f.heading).cos() > 0.0;
+            assert!(!inside, "{p:?} inside {f:?}");
+        }
+    }
+    let mut bs = vec![started(
+        "Detect",
+        Params::new().with("clear", Value::Number(0.0)),
+    )];
+    assert!(
+        rig.tick(&mut bs, 0.1)[0].free.is_empty(),
+        "clear = 0 turns it off"
+    );
+}
+
+#[test]
 fn detect_is_quiet_in_an_empty_corridor_and_fails_with_dead_sensors() {
     let mut rig = Rig::at(
         world("box_ahead"),

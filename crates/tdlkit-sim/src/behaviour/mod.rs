@@ -225,8 +225,25 @@ pub struct Step {
     pub obstacles: Vec<Vec2>,
     /// A new odometry pose (Localize's success): the executor resets the odometry to it.
     pub odometry_reset: Option<Pose>,
+    /// Space seen to be free (odometry frame): the executor forgets the remembered obstacle
+    /// cells inside these cones before it stores this step's `obstacles`.
+    pub free: Vec<FreeCone>,
     /// Why a terminal event happened, for the trace (`"stuck for 20 s"`).
     pub note: Option<String>,
+}
+
+/// A cone of space a sensor saw through: apex, axis heading, half-angle, length (metres,
+/// radians; odometry frame).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FreeCone {
+    /// Where the cone starts (the transducer).
+    pub apex: Vec2,
+    /// Direction of its axis.
+    pub heading: f64,
+    /// Half of its opening angle.
+    pub half_width: f64,
+    /// How far it is free.
+    pub range: f64,
 }
 
 impl Step {

@@ -1,6 +1,6 @@
 //! Init, Bumper, Detect and Wait.
 
-use super::{Behaviour, BehaviourError, Observation, Params, Step, Value};
+use super::{Behaviour, BehaviourError, FreeCone, Observation, Params, Step, Value};
 use crate::geom::Vec2;
 use crate::sim::{Command, Priority};
 
@@ -133,8 +133,12 @@ pub struct Detect {
     margin: f64,
     sonar_range: f64,
     source: Source,
+    clear: bool,
     running: bool,
 }
+
+/// How far short of a sonar echo its free cone ends, metres (more than a memory cell).
+const FREE_MARGIN: f64 = 0.3;
 
 impl Behaviour for Detect {
     fn name(&self) -> &'static str {
@@ -147,6 +151,7 @@ impl Behaviour for Detect {
         self.look_ahead = p.number("Detect", "look_ahead", 2.5)?;
         self.margin = p.number("Detect", "margin", 0.3)?;
         self.sonar_range = p.number("Detect", "sonar_range", 2.0)?;
+        self.clear = p.number("Detect", "clear", 1.0)? != 0.0;
         self.source = match p.named("source") {
             None => Source::Auto,
             Some(Value::Text(t)) if t == "auto" => Source::Auto,
@@ -195,11 +200,23 @@ impl Behaviour for Detect {
             );
         }
         let n_stereo = local.len();
+        let mut free = Vec::new();
         if source != Source::Stereo {
             if let Some(cfg) = &obs.platform.sonar {
                 for (r, t) in obs.frame.sonar.iter().zip(&cfg.transducers) {
                     if r.echo && r.range <= self.sonar_range {
                         local.push(t.pose.to_world(Vec2::new(r.range, 0.0)));
+                        // The echo came from the nearest surface in the cone: the cone's
+                        // core is free up to it (short of a cell, as cells are coarse).
+                        // Only an echo says so — a missing one may be a specular miss.
+                        if self.clear && r.range > FREE_MARGIN {
+                            free.push(FreeCone {
+                                apex: pose.to_world(t.pose.position()),
+                                heading: pose.theta + t.pose.theta,
+                                half_width: 0.5 * cfg.half_width,
+                                range: r.range - FREE_MARGIN,
+                            });
+                        }
                     }
                 }
             }
@@ -214,11 +231,15 @@ impl Behaviour for Detect {
             .map(|(i, _)| if i < n_stereo { 1 } else { 2 })
             .sum();
         if weight < 2 {
-            return Step::default();
+            return Step {
+                free,
+                ..Step::default()
+            };
         }
         Step {
             events: vec!["obst"],
             obstacles: local.iter().map(|&p| pose.to_world(p)).collect(),
+            free,
             ..Step::default()
         }
     }
