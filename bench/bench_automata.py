@@ -310,9 +310,9 @@ supremal controllable nonblocking supervisor of the composed plant against the c
 alphabets). libFAUDES writes its results with state names disabled
 (`StateNamesEnabled(False)`), its faster mode: by default it names every product state
 `"x|y"`, which costs it 1.5-2× on these models. Rows marked "tdlkit only" run in a child
-process, whose peak resident memory is shown. The machine is shared (see the load average
-below: other work ran beside the benchmark), so times vary between runs; both libraries ran
-under the same conditions.
+process, whose peak resident memory is shown. The machine is shared (the load averages below
+say how busy it was), so times vary between runs; both libraries ran under the same
+conditions.
 
 Machine:
 
