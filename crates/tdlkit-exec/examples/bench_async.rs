@@ -7,11 +7,12 @@
 
 use std::time::Instant;
 
-use tdlkit_exec::{
-    supervise, supervise_with_limit, AgentConfig, Executor, Kind, RunConfig, Supervisor,
-};
-use tdlkit_lang::{CompileOptions, Instance, Program};
-use tdlkit_sim::{platform, Behaviour, World};
+use tdlkit_exec::{supervise, supervise_with_limit, Supervisor};
+use tdlkit_lang::{CompileOptions, Program};
+
+#[path = "shared/replay.rs"]
+mod shared;
+use shared::{executor_with, replay, root, script};
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();
@@ -20,8 +21,7 @@ fn main() {
         .position(|x| x == "--events")
         .and_then(|i| a.get(i + 1)?.parse().ok())
         .unwrap_or(1_000_000);
-    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let prog = Program::load(root.join("examples/paper.tdl"));
+    let prog = Program::load(root().join("examples/paper.tdl"));
     let o = CompileOptions::default();
     let only: Option<u32> = a
         .iter()
@@ -58,63 +58,9 @@ fn main() {
             (_, Some(h)) => h.part_states(),
             _ => unreachable!(),
         };
-        let world = World::load(root.join("worlds/aalborg-d1.toml")).unwrap();
-        let config = RunConfig {
-            seed: 1,
-            max_time: 300.0,
-            goal: world.default_goal(),
-            agents: vec![AgentConfig {
-                name: "self".into(),
-                platform: platform("robuter").unwrap(),
-                start: world.default_start(),
-            }],
-            sample_every: 0,
-            ..RunConfig::default()
-        };
-        let mut factory = |inst: &Instance| -> Result<Box<dyn Behaviour>, String> {
-            tdlkit_sim::builtin(&inst.process).map_err(|e| e.to_string())
-        };
-        let run = Executor::with_supervisor(&prog, make(), world, config, &mut factory)
-            .unwrap()
-            .run();
-        let steps: Vec<Option<(u32, String)>> = run
-            .trace
-            .iter()
-            .filter(|e| e.kind != Kind::Unexpected)
-            .map(|e| match e.kind {
-                Kind::Controllable => None,
-                _ => {
-                    let id = probe.alphabet().id(&e.event).unwrap();
-                    let label = probe.alphabet().info(id).label.clone().unwrap();
-                    let inst = e.instance.as_deref().and_then(|n| probe.instance_index(n));
-                    Some((inst.unwrap(), label))
-                }
-            })
-            .collect();
-        let (mut events, mut nanos) = (0usize, 0u128);
-        while events < min_events {
-            let mut sup = make();
-            let t0 = Instant::now();
-            for s in &steps {
-                match s {
-                    None => loop {
-                        let (e, m) = sup.next_own_move().expect("an own move");
-                        sup.take(e, m);
-                        if !e.is_epsilon() {
-                            break;
-                        }
-                    },
-                    Some((i, label)) => {
-                        sup.report(*i, label).expect("enabled");
-                    }
-                }
-            }
-            while let Some((e, m)) = sup.next_own_move() {
-                sup.take(e, m);
-            }
-            nanos += t0.elapsed().as_nanos();
-            events += steps.len();
-        }
+        let run = executor_with(&prog, make(), "aalborg-d1.toml", "robuter", 300.0).run();
+        let steps = script(&probe, &run);
+        let (_, ns_per_event) = replay(&make, &steps, min_events);
         println!(
             "{{\"task\": \"MultiRoom\", \"form\": \"{}\", \"slots\": {}, \"states\": {states}, \"instances\": {}, \"build_ms\": {build_ms:.2}, \"status\": \"{}\", \"trace\": {}, \"ns_per_event\": {:.1}}}",
             if k == 0 { "monolithic" } else { "hybrid" },
@@ -122,7 +68,7 @@ fn main() {
             probe.instances().len(),
             run.summary.status,
             steps.len(),
-            nanos as f64 / events as f64,
+            ns_per_event,
         );
     }
 }
