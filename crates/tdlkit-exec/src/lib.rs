@@ -45,16 +45,16 @@ pub fn supervise(
     // of the product bound of its parts is beyond the state limit, the monolithic compile
     // would only fill memory before failing with E0020 (seconds and gigabytes for 100
     // behaviours in parallel), so go hybrid at once. Both forms run the same traces.
-    if let Ok(h) = program.compile_hybrid(task, opts) {
-        if product_bound(&h, 0) > 1e3 * opts.max_states as f64 {
-            return Ok(Supervisor::hybrid(h));
+    let split = program.compile_hybrid(task, opts);
+    if let Ok(h) = &split {
+        if product_bound(h, 0) > 1e3 * opts.max_states as f64 {
+            return split.map(Supervisor::hybrid);
         }
     }
     match program.compile(task, opts) {
         Ok(c) => Ok(Supervisor::new(c)),
-        Err(d) if d.iter().any(|d| d.code == codes::TOO_LARGE) => {
-            program.compile_hybrid(task, opts).map(Supervisor::hybrid)
-        }
+        // The hybrid form compiled above, not a second time.
+        Err(d) if d.iter().any(|d| d.code == codes::TOO_LARGE) => split.map(Supervisor::hybrid),
         Err(d) => Err(d),
     }
 }
