@@ -161,8 +161,26 @@ impl ObstacleMemory {
         if range <= 0.0 || half <= 0.0 {
             return 0;
         }
-        let lo = self.key(apex - Vec2::new(range, range));
-        let hi = self.key(apex + Vec2::new(range, range));
+        // The cone's bounding box (not the range's square: a sonar cone is narrow, and
+        // this runs for every echo of every tick): the apex, the two edge ends and, when
+        // the arc crosses an axis direction, that extreme of the arc.
+        let mut min = apex;
+        let mut max = apex;
+        let mut grow = |p: Vec2| {
+            min = Vec2::new(min.x.min(p.x), min.y.min(p.y));
+            max = Vec2::new(max.x.max(p.x), max.y.max(p.y));
+        };
+        for a in [heading - half, heading + half] {
+            grow(apex + Vec2::new(a.cos(), a.sin()) * range);
+        }
+        for k in 0..4 {
+            let axis = k as f64 * std::f64::consts::FRAC_PI_2;
+            if crate::geom::wrap_angle(axis - heading).abs() <= half {
+                grow(apex + Vec2::new(axis.cos(), axis.sin()) * range);
+            }
+        }
+        let lo = self.key(min);
+        let hi = self.key(max);
         let (s, c) = heading.sin_cos();
         let cos_half = half.cos();
         let mut gone = Vec::new();
