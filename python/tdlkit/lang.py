@@ -42,9 +42,11 @@ class Instance:
     agent: str
     """The agent it runs on."""
     copy: int | None
-    """The ``::`` slot, if any."""
+    """The innermost ``::`` slot, if any."""
+    slots: list[int]
+    """Every ``::`` slot, outermost first (``GoTo1[2][1]``: ``[2, 1]``)."""
     args: list[str]
-    """Arguments in source form."""
+    """Arguments in source form (typed in the compiled task; strings keep their escapes)."""
     binds: list[str]
     """Variables it binds (``R<v>``)."""
     states: list[str]

@@ -29,7 +29,8 @@ impl StateId {
 }
 
 /// The final status of a TDL state (SPEC §1, §2): at most one per state.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Status {
     /// A successful final state (`Fs`).
     Success,

@@ -7,12 +7,12 @@
 
 use std::time::Instant;
 
-use tdlkit_exec::{supervise, supervise_with_limit, Supervisor};
+use tdlkit_exec::Supervisor;
 use tdlkit_lang::{CompileOptions, Program};
 
 #[path = "shared/replay.rs"]
 mod shared;
-use shared::{executor_with, replay, root, script};
+use shared::{executor_with, replay, root, script, supervise, supervise_with_limit};
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();

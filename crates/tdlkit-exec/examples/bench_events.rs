@@ -14,12 +14,12 @@
 
 use std::time::Instant;
 
-use tdlkit_exec::{supervise, Executor, Supervisor};
+use tdlkit_exec::{Executor, Supervisor};
 use tdlkit_lang::{CompileOptions, Program};
 
 #[path = "shared/replay.rs"]
 mod shared;
-use shared::{executor_with, replay, root, script};
+use shared::{executor_with, replay, root, script, supervise};
 
 fn executor(
     prog: &Program,

@@ -64,7 +64,7 @@ fn main() {
         ..RunConfig::default()
     };
     let t = std::time::Instant::now();
-    let r = run_builtin(&program, compiled, world, config).expect("starts");
+    let r = run_builtin(compiled, world, config).expect("starts");
     let wall = t.elapsed().as_secs_f64();
     if quiet {
         let fail = r

@@ -1,4 +1,4 @@
-//! Turning a leaf's arguments (source text such as `goal`, `(1, 2.5)`, `"door-105"`, `3`)
+//! Turning a leaf's arguments (typed by the compiler: numbers, points, poses, strings, names)
 //! into behaviour parameters, against the values bound so far and the run's parameters.
 //!
 //! Resolution of an identifier, first match wins: a variable bound by an enclosing binder
@@ -6,6 +6,7 @@
 //! name of a door of the world; otherwise the identifier itself as text (so `Follow(agent_A)`
 //! receives `"agent_A"`).
 
+use tdlkit_ir::Arg;
 use tdlkit_sim::{Value, Vec2, World};
 
 /// Values visible to a leaf: bound variables and run parameters.
@@ -105,15 +106,12 @@ pub fn parse_param(text: &str) -> Value {
 /// # Errors
 /// The first unknown name, with what is known and the nearest name.
 pub fn check_params<'a>(
-    instances: &[tdlkit_lang::Instance],
+    instances: &[tdlkit_ir::Instance],
     names: impl IntoIterator<Item = &'a str>,
 ) -> Result<(), String> {
     let mut params: Vec<&str> = instances
         .iter()
-        .flat_map(|i| i.args.iter().map(|a| a.trim()))
-        .filter(|a| {
-            parse_literal(a).is_none() && a.chars().all(|c| c.is_alphanumeric() || c == '_')
-        })
+        .flat_map(|i| i.args.iter().filter_map(Arg::name))
         .chain(["goal"])
         .collect();
     params.sort_unstable();
@@ -180,12 +178,15 @@ fn distance(a: &str, b: &str) -> usize {
     row[b.len()]
 }
 
-/// The value of one argument of a leaf.
-pub fn resolve(text: &str, env: &Env, world: &World) -> Value {
-    if let Some(v) = parse_literal(text) {
-        return v;
-    }
-    let name = text.trim();
+/// The value of one argument of a leaf: a literal's value, or what its name names.
+pub fn resolve(arg: &Arg, env: &Env, world: &World) -> Value {
+    let name = match arg {
+        Arg::Number(x) => return Value::Number(*x),
+        Arg::Point([x, y]) => return Value::Point(Vec2::new(*x, *y)),
+        Arg::Pose([x, y, t]) => return Value::Pose(tdlkit_sim::Pose::new(*x, *y, *t)),
+        Arg::Text(s) => return Value::Text(s.clone()),
+        Arg::Name(n) => n.as_str(),
+    };
     if let Some(v) = env.bound(name) {
         return v.clone();
     }
@@ -230,15 +231,40 @@ mod tests {
         assert_eq!(parse_param("hall"), Value::Text("hall".into()));
     }
 
+    fn name(n: &str) -> Arg {
+        Arg::Name(n.into())
+    }
+
+    #[test]
+    fn literals_are_values_whatever_is_bound() {
+        // A string literal is its value, escapes read once (`"door\"7"` is `door"7`), and
+        // never a name even if a variable of that name is bound.
+        let mut env = Env::new(Vec::new());
+        env.bind("door", Value::Number(1.0));
+        let world = tdlkit_sim::WorldBuilder::new("w").build().unwrap();
+        assert_eq!(
+            resolve(&Arg::Text("door\"7".into()), &env, &world),
+            Value::Text("door\"7".into())
+        );
+        assert_eq!(
+            resolve(&Arg::Text("door".into()), &env, &world),
+            Value::Text("door".into())
+        );
+        assert_eq!(
+            resolve(&Arg::Pose([1.0, 2.0, 0.5]), &env, &world),
+            Value::Pose(tdlkit_sim::Pose::new(1.0, 2.0, 0.5))
+        );
+    }
+
     #[test]
     fn bound_variables_shadow_parameters() {
         let mut env = Env::new(vec![("goal".into(), Value::Number(1.0))]);
         let world = tdlkit_sim::WorldBuilder::new("w").build().unwrap();
-        assert_eq!(resolve("goal", &env, &world), Value::Number(1.0));
+        assert_eq!(resolve(&name("goal"), &env, &world), Value::Number(1.0));
         env.bind("goal", Value::Number(2.0));
-        assert_eq!(resolve("goal", &env, &world), Value::Number(2.0));
+        assert_eq!(resolve(&name("goal"), &env, &world), Value::Number(2.0));
         assert_eq!(
-            resolve("agent_A", &env, &world),
+            resolve(&name("agent_A"), &env, &world),
             Value::Text("agent_A".into())
         );
     }

@@ -35,7 +35,7 @@ use std::collections::BTreeSet;
 use std::sync::Arc;
 
 use tdlkit_automata::{EventId, Status};
-use tdlkit_lang::{Active, Hybrid, HybridNode};
+use tdlkit_ir::{Active, Hybrid, HybridNode};
 
 mod async_rec;
 mod live;

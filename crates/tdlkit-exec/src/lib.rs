@@ -1,7 +1,8 @@
 //! # tdlkit-exec: running a task's supervisor on robots
 //!
-//! The stage after the automaton: `source → AST → automaton → executor → world`. A
-//! [`Supervisor`] walks the compiled automaton; an [`Executor`] ticks it against the
+//! The stage after the compiler: `source → CompiledTask → executor → robot`. It consumes
+//! the compiled task (`tdlkit-ir`) and nothing of the front end. A [`Supervisor`] walks the
+//! compiled task; an [`Executor`] ticks it against the
 //! behaviours of `tdlkit-sim` on simulated robots, following SPEC §4, and records a trace
 //! whose every event name is an event of the compiled automaton.
 //!
@@ -22,60 +23,3 @@ pub use run::{
     StartError, Summary, TraceEntry,
 };
 pub use supervisor::{Move, Refusal, Supervisor};
-
-use tdlkit_lang::diag::codes;
-use tdlkit_lang::{CompileOptions, Diagnostic, Program};
-
-/// Compiles `task` into a supervisor: the monolithic automaton, or with `hybrid` (or when
-/// the monolithic automaton exceeds [`CompileOptions::max_states`], error `E0020`) the
-/// hybrid form interpreted on the fly.
-///
-/// # Errors
-/// The compiler's diagnostics (of the hybrid compile when it falls back to it).
-pub fn supervise(
-    program: &Program,
-    task: Option<&str>,
-    opts: &CompileOptions,
-    hybrid: bool,
-) -> Result<Supervisor, Vec<Diagnostic>> {
-    if hybrid {
-        return program.compile_hybrid(task, opts).map(Supervisor::hybrid);
-    }
-    // The hybrid form is cheap (its parts are product-free): when even a generous fraction
-    // of the product bound of its parts is beyond the state limit, the monolithic compile
-    // would only fill memory before failing with E0020 (seconds and gigabytes for 100
-    // behaviours in parallel), so go hybrid at once. Both forms run the same traces.
-    let split = program.compile_hybrid(task, opts);
-    if let Ok(h) = &split {
-        if h.product_bound(0) > 1e3 * opts.max_states as f64 {
-            return split.map(Supervisor::hybrid);
-        }
-    }
-    match program.compile(task, opts) {
-        Ok(c) => Ok(Supervisor::new(c)),
-        // The hybrid form compiled above, not a second time.
-        Err(d) if d.iter().any(|d| d.code == codes::TOO_LARGE) => split.map(Supervisor::hybrid),
-        Err(d) => Err(d),
-    }
-}
-
-/// A hybrid supervisor whose `::` nodes run with up to `max_copies` live copies each: the
-/// executor's run-time safety limit (SPEC §4), distinct from the analysis bound
-/// `opts.copies` of the monolithic compile. A spawn beyond it ends the run in `bound`, as
-/// the analysis bound does. The cost is linear in `max_copies` (one subtree of explicit
-/// parts per slot, interpreted side by side), so e.g. 32 slots are cheap.
-///
-/// # Errors
-/// The hybrid compiler's diagnostics.
-pub fn supervise_with_limit(
-    program: &Program,
-    task: Option<&str>,
-    opts: &CompileOptions,
-    max_copies: u32,
-) -> Result<Supervisor, Vec<Diagnostic>> {
-    let opts = CompileOptions {
-        copies: max_copies.max(1),
-        ..opts.clone()
-    };
-    program.compile_hybrid(task, &opts).map(Supervisor::hybrid)
-}

@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use tdlkit_lang::Instance;
+use tdlkit_ir::Instance;
 use tdlkit_sim::{Behaviour, Platform, Pose, Value, Vec2};
 
 /// One robot of the run.

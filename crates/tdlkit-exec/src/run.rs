@@ -24,7 +24,7 @@
 //! is a deterministic function of the task, the world, the configuration and the seed.
 
 use tdlkit_automata::{EventId, Status};
-use tdlkit_lang::{Instance, ProcessDef, Program};
+use tdlkit_ir::{Compiled, CompiledTask, Instance, ProcessModel};
 use tdlkit_sim::{
     arbitrate, AgentState, Behaviour, Command, KnownMap, Observation, ObstacleMemory, Params,
     RobotId, SensorFrame, Sim, Step, Value, Vec2, World,
@@ -97,35 +97,28 @@ impl std::error::Error for StartError {}
 /// `(local state, label, status of the local target)` of every move of a process.
 type Moves = Vec<(u32, String, Option<Status>)>;
 
-fn process_moves(p: &ProcessDef) -> (Moves, Vec<(u32, String)>) {
-    let mut moves = Vec::new();
-    let mut failures = Vec::new();
-    for &(s, e, t) in &p.transitions {
-        let Some(e) = e else { continue };
-        let label = p.events[e as usize].name.clone();
-        let status = p.status[t as usize];
-        if status == Some(Status::Failure) && !p.events[e as usize].controllable {
-            failures.push((s, label.clone()));
-        }
-        moves.push((s, label, status));
-    }
-    (moves, failures)
+fn process_moves(p: &ProcessModel) -> (Moves, Vec<(u32, String)>) {
+    let moves = p
+        .moves()
+        .into_iter()
+        .map(|m| (m.from, m.label, m.status))
+        .collect();
+    (moves, p.failure_labels())
 }
 
 impl Executor {
-    /// Prepares a run of `compiled` (a task of `program`) in `world`.
+    /// Prepares a run of a compiled task in `world`.
     ///
     /// # Errors
     /// A [`StartError`] when an instance has no behaviour, its agent no robot, or its
     /// platform lacks a capability the behaviour needs.
     pub fn new(
-        program: &Program,
-        compiled: tdlkit_lang::Compiled,
+        task: CompiledTask,
         world: World,
         config: RunConfig,
         factory: &mut Factory<'_>,
     ) -> Result<Executor, StartError> {
-        Executor::with_supervisor(program, Supervisor::new(compiled), world, config, factory)
+        Executor::with_supervisor(Supervisor::from_task(task), world, config, factory)
     }
 
     /// Prepares a run of a task's supervisor, monolithic or hybrid (see
@@ -134,7 +127,6 @@ impl Executor {
     /// # Errors
     /// As [`Executor::new`].
     pub fn with_supervisor(
-        program: &Program,
         sup: Supervisor,
         world: World,
         config: RunConfig,
@@ -203,10 +195,11 @@ impl Executor {
                     platform.name
                 )));
             }
-            let (moves, failure_labels) = match program.process(&inst.process) {
-                Some(p) => process_moves(p),
-                None => (Vec::new(), Vec::new()),
-            };
+            let (moves, failure_labels) =
+                match sup.processes().iter().find(|p| p.name == inst.process) {
+                    Some(p) => process_moves(p),
+                    None => (Vec::new(), Vec::new()),
+                };
             slots.push(Slot {
                 behaviour,
                 running: false,
@@ -775,13 +768,18 @@ impl Executor {
 /// # Errors
 /// As [`Executor::new`].
 pub fn run_builtin(
-    program: &Program,
-    compiled: tdlkit_lang::Compiled,
+    compiled: Compiled,
     world: World,
     config: RunConfig,
 ) -> Result<RunResult, StartError> {
     let mut factory = |inst: &Instance| -> Result<Box<dyn Behaviour>, String> {
         tdlkit_sim::builtin(&inst.process).map_err(|e| format!("{}: {e}", inst.name))
     };
-    Ok(Executor::new(program, compiled, world, config, &mut factory)?.run())
+    Ok(Executor::new(
+        CompiledTask::Monolithic(compiled),
+        world,
+        config,
+        &mut factory,
+    )?
+    .run())
 }

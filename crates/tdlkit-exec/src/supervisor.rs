@@ -20,7 +20,7 @@ use std::sync::Arc;
 use rustc_hash::FxHashMap;
 
 use tdlkit_automata::{Alphabet, Automaton, EventId, Scope, StateId, Status};
-use tdlkit_lang::{Active, Compiled, Hybrid, Instance};
+use tdlkit_ir::{describe_active, Active, Compiled, CompiledTask, Hybrid, Instance, ProcessModel};
 
 use crate::hybrid::{HybridMove, HybridState, Tables};
 
@@ -185,7 +185,15 @@ impl Supervisor {
         }
     }
 
-    /// Starts a hybrid task in its initial state (see [`tdlkit_lang::compile_hybrid`]).
+    /// Starts the supervisor of a compiled task, in either form.
+    pub fn from_task(task: CompiledTask) -> Supervisor {
+        match task {
+            CompiledTask::Monolithic(c) => Supervisor::new(c),
+            CompiledTask::Hybrid(h) => Supervisor::hybrid(h),
+        }
+    }
+
+    /// Starts a hybrid task in its initial state (the hybrid form of the compiler).
     pub fn hybrid(hybrid: Hybrid) -> Supervisor {
         let (labels, global, owner, rank, instance_index) =
             label_tables(&hybrid.alphabet, &hybrid.instances);
@@ -234,6 +242,14 @@ impl Supervisor {
         match &self.core {
             Core::Mono { compiled, .. } => &compiled.instances,
             Core::Hybrid(h) => &h.hybrid.instances,
+        }
+    }
+
+    /// The process model of every instance's process.
+    pub fn processes(&self) -> &[ProcessModel] {
+        match &self.core {
+            Core::Mono { compiled, .. } => &compiled.processes,
+            Core::Hybrid(h) => &h.hybrid.processes,
         }
     }
 
@@ -364,17 +380,7 @@ impl Supervisor {
                 if active.is_empty() {
                     return "-".to_owned();
                 }
-                let mut out = String::new();
-                for (k, x) in active.iter().enumerate() {
-                    let i = &h.hybrid.instances[x.instance as usize];
-                    if k > 0 {
-                        out.push_str(", ");
-                    }
-                    out.push_str(&i.name);
-                    out.push(':');
-                    out.push_str(&i.states[x.state as usize]);
-                }
-                out
+                describe_active(&h.hybrid.instances, &active)
             }
         }
     }

@@ -3,7 +3,9 @@
 //! that are live together: with 3 slots the run ends in `bound` at the 4th spawn, with the
 //! limit 8 it succeeds, and the 4th and 5th copies' events are named by their slots.
 
-use tdlkit_exec::{supervise, supervise_with_limit, AgentConfig, Executor, RunConfig, RunResult};
+mod common;
+use common::{supervise, supervise_with_limit};
+use tdlkit_exec::{AgentConfig, Executor, RunConfig, RunResult};
 use tdlkit_lang::{CompileOptions, Instance, Program};
 use tdlkit_sim::{platform, Behaviour, BehaviourError, Observation, Params, Step, World};
 
@@ -46,7 +48,7 @@ process Burst { events start; initial idle; idle -start-> busy; busy -more-> aga
 Fan := Burst<v> :: Wait(3);
 ";
 
-fn run(sup: tdlkit_exec::Supervisor, prog: &Program) -> RunResult {
+fn run(sup: tdlkit_exec::Supervisor) -> RunResult {
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let world = World::load(root.join("worlds/grasp-lab.toml")).unwrap();
     let config = RunConfig {
@@ -68,7 +70,7 @@ fn run(sup: tdlkit_exec::Supervisor, prog: &Program) -> RunResult {
             tdlkit_sim::builtin(&inst.process).map_err(|e| e.to_string())
         }
     };
-    Executor::with_supervisor(prog, sup, world, config, &mut factory)
+    Executor::with_supervisor(sup, world, config, &mut factory)
         .unwrap()
         .run()
 }
@@ -88,7 +90,7 @@ fn more_live_copies_than_the_analysis_bound_need_the_safety_limit() {
     for hybrid in [false, true] {
         let sup = supervise(&prog, Some("Fan"), &o, hybrid).unwrap();
         assert_eq!(sup.is_hybrid(), hybrid);
-        let r = run(sup, &prog);
+        let r = run(sup);
         assert_eq!(r.summary.status, "bound", "{:?}", events(&r));
         assert!(events(&r).contains(&"Wait1[3].start"));
         assert!(!events(&r).iter().any(|e| e.starts_with("Wait1[4]")));
@@ -97,7 +99,7 @@ fn more_live_copies_than_the_analysis_bound_need_the_safety_limit() {
     let sup = supervise_with_limit(&prog, Some("Fan"), &o, 8).unwrap();
     assert!(sup.is_hybrid());
     assert_eq!(sup.instances().len(), 1 + 8);
-    let r = run(sup, &prog);
+    let r = run(sup);
     assert_eq!(r.summary.status, "success", "{:?}", events(&r));
     let ev = events(&r);
     for j in 1..=5 {
@@ -119,11 +121,8 @@ process Burst { events start; initial idle; idle -start-> busy; busy -more-> aga
 Fan := Burst<v> :: Wait(0.2);
 ";
     let prog = Program::from_source(few, "few.tdl");
-    let a = run(supervise(&prog, Some("Fan"), &o, false).unwrap(), &prog);
-    let b = run(
-        supervise_with_limit(&prog, Some("Fan"), &o, 32).unwrap(),
-        &prog,
-    );
+    let a = run(supervise(&prog, Some("Fan"), &o, false).unwrap());
+    let b = run(supervise_with_limit(&prog, Some("Fan"), &o, 32).unwrap());
     assert_eq!(a.summary.status, "success", "{:?}", events(&a));
     assert_eq!(events(&a), events(&b));
 }

@@ -38,10 +38,7 @@ fn run(
         }],
         ..RunConfig::default()
     };
-    (
-        automaton,
-        run_builtin(&program, compiled, world, config).unwrap(),
-    )
+    (automaton, run_builtin(compiled, world, config).unwrap())
 }
 
 /// States reachable from `from` by ε-moves alone.
@@ -148,7 +145,7 @@ fn servo_needs_the_robuter() {
         }],
         ..RunConfig::default()
     };
-    let err = run_builtin(&program, compiled, world, config).unwrap_err();
+    let err = run_builtin(compiled, world, config).unwrap_err();
     assert!(
         err.0.contains("Servo") && err.0.contains("labmate"),
         "{err}"

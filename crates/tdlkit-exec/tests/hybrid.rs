@@ -13,8 +13,10 @@ use tdlkit_automata::{
     generated_language_equal, language_counterexample, Automaton, AutomatonBuilder, EventId,
     StateId, Status,
 };
+mod common;
+use common::supervise;
 use tdlkit_exec::{
-    supervise, AgentConfig, Executor, HybridMove, HybridState, RunConfig, RunResult, Supervisor,
+    AgentConfig, Executor, HybridMove, HybridState, RunConfig, RunResult, Supervisor,
 };
 use tdlkit_lang::compile::compile_by_status;
 use tdlkit_lang::testing::{random_process, Rng, RSU};
@@ -407,7 +409,6 @@ fn config(world: &World, seed: u64, platform_name: &str, agents: &[&str]) -> Run
 }
 
 fn run_with(
-    prog: &Program,
     sup: Supervisor,
     world: &str,
     seed: u64,
@@ -419,7 +420,7 @@ fn run_with(
     let mut factory = |inst: &Instance| -> Result<Box<dyn Behaviour>, String> {
         tdlkit_sim::builtin(&inst.process).map_err(|e| e.to_string())
     };
-    Executor::with_supervisor(prog, sup, world, config, &mut factory)
+    Executor::with_supervisor(sup, world, config, &mut factory)
         .unwrap()
         .run()
 }
@@ -438,8 +439,8 @@ fn same_runs_k(file: &str, task: &str, world: &str, platform_name: &str, agents:
         assert!(!mono.is_hybrid());
         let hyb = supervise(&prog, Some(task), &o, true).unwrap();
         assert!(hyb.is_hybrid());
-        let a = run_with(&prog, mono, world, seed, platform_name, agents);
-        let b = run_with(&prog, hyb, world, seed, platform_name, agents);
+        let a = run_with(mono, world, seed, platform_name, agents);
+        let b = run_with(hyb, world, seed, platform_name, agents);
         assert!(a.trace.len() > 3, "{task}: {:?}", a.summary);
         assert_eq!(a.trace, b.trace, "{task} seed {seed}: traces differ");
         assert_eq!(a.summary, b.summary, "{task} seed {seed}");
@@ -541,7 +542,7 @@ fn hundred_way_parallel_does_not_compile_but_runs_hybrid() {
     let sup = supervise(&prog, Some("Many"), &small, false).unwrap();
     assert!(sup.is_hybrid());
     assert_eq!(sup.instances().len(), 100);
-    let r = run_with(&prog, sup, "grasp-lab.toml", 7, "labmate", &["self"]);
+    let r = run_with(sup, "grasp-lab.toml", 7, "labmate", &["self"]);
     assert_eq!(r.summary.status, "success", "{:?}", r.summary);
     let starts = r
         .trace

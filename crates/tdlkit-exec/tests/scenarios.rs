@@ -31,7 +31,7 @@ fn run(task: &str, world: &str, platform_name: &str, seed: u64) -> RunResult {
         sample_every: 0,
         ..RunConfig::default()
     };
-    run_builtin(&program, compiled, world, config).unwrap()
+    run_builtin(compiled, world, config).unwrap()
 }
 
 /// Runs every seed; returns the successes and a line per failure.
@@ -103,7 +103,7 @@ fn a_goal_inside_an_obstacle_still_fails_with_goal_in_obstacle() {
         sample_every: 0,
         ..RunConfig::default()
     };
-    let r = run_builtin(&program, compiled, world, config).unwrap();
+    let r = run_builtin(compiled, world, config).unwrap();
     assert_eq!(r.summary.status, "failure", "{:?}", r.summary);
     assert_eq!(
         r.summary.failure_event.as_deref(),

@@ -4,7 +4,8 @@
 
 use std::path::PathBuf;
 
-use tdlkit_exec::supervise;
+mod common;
+use common::supervise;
 use tdlkit_lang::{CompileOptions, Program};
 
 fn root() -> PathBuf {

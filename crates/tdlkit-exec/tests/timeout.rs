@@ -35,7 +35,7 @@ fn run(task: &str, seed: u64) -> RunResult {
         sample_every: 0,
         ..RunConfig::default()
     };
-    run_builtin(&program, compiled, world, config).unwrap()
+    run_builtin(compiled, world, config).unwrap()
 }
 
 /// The time of the first trace entry named `event`.

@@ -113,11 +113,14 @@ pub fn compile_abstracted(
             format!("cannot build the automaton: {e}"),
         )]
     })?;
+    let (processes, files) = crate::compile::tables(prog, &w.c.instances);
     Ok(Abstracted {
         compiled: Compiled {
             task: t.name.clone(),
             automaton,
             instances: w.c.instances,
+            processes,
+            files,
             provenance: Some(std::mem::take(&mut g.prov)),
         },
         stats: w.stats,

@@ -308,22 +308,7 @@ impl Arg {
     }
 }
 
-/// `s` as a TDL string literal (the escapes the lexer reads: `\"`, `\\`, `\n`, `\t`).
-pub fn quote(s: &str) -> String {
-    let mut out = String::with_capacity(s.len() + 2);
-    out.push('"');
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            '\t' => out.push_str("\\t"),
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
-}
+pub use tdlkit_ir::quote;
 
 impl Expr {
     /// Visits every leaf, left to right.

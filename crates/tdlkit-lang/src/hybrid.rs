@@ -27,88 +27,13 @@
 //!
 //! The run-time semantics of the operator nodes (SPEC §2) live in `tdlkit-exec`.
 
-use tdlkit_automata::{Alphabet, Automaton, EventId};
+use tdlkit_automata::{Alphabet, EventId};
+pub use tdlkit_ir::{Hybrid, HybridNode, Part};
 
 use crate::ast::{BinOp, BindOp};
-use crate::compile::{accessible, to_automaton, Active, CompileOptions, Compiler, Instance, Node};
+use crate::compile::{accessible, tables, to_automaton, CompileOptions, Compiler, Node};
 use crate::diag::{codes, Diagnostic};
 use crate::program::Program;
-
-/// A node of the hybrid tree. Children are node ids ([`Hybrid::nodes`]); ids are in
-/// preorder (a node before its children, left child first), so the root is node 0.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum HybridNode {
-    /// An explicitly compiled part (index into [`Hybrid::parts`]).
-    Part(u32),
-    /// `a ; b ; …`.
-    Seq(Vec<u32>),
-    /// `a ? b ? …`.
-    Fallback(Vec<u32>),
-    /// `R<v> : S`.
-    Cond(u32, u32),
-    /// `R || S`.
-    Par(u32, u32),
-    /// `R # S`.
-    Dis(u32, u32),
-    /// `R<v> :: S`: `R`, then the copies of `S` for slots `1..=k` (copy `j` at index
-    /// `j - 1`).
-    AsyncRec(u32, Vec<u32>),
-}
-
-/// An explicitly compiled part of a hybrid task.
-#[derive(Clone, Debug)]
-pub struct Part {
-    /// The part's automaton over its own alphabet (the events its leaves declare); local
-    /// event `i` is global event [`Part::events`]`[i]`.
-    pub automaton: Automaton,
-    /// Local event id → global event id (sorted: the part's alphabet in global order).
-    pub events: Vec<EventId>,
-    /// Per state: the instances live in it and their local states.
-    pub prov: Vec<Box<[Active]>>,
-}
-
-/// A task in hybrid form.
-#[derive(Clone, Debug)]
-pub struct Hybrid {
-    /// The task's name.
-    pub task: String,
-    /// Every event of the task, with the ids of the monolithic compile.
-    pub alphabet: Alphabet,
-    /// Every instance, in order of creation (as in the monolithic compile).
-    pub instances: Vec<Instance>,
-    /// The explicit parts, in left-to-right order.
-    pub parts: Vec<Part>,
-    /// The tree; node 0 is the root.
-    pub nodes: Vec<HybridNode>,
-}
-
-impl Hybrid {
-    /// The total number of states of the explicit parts.
-    pub fn part_states(&self) -> usize {
-        self.parts.iter().map(|p| p.automaton.num_states()).sum()
-    }
-
-    /// An upper bound on the states of the monolithic automaton of node `n` (0: the
-    /// task): sums for `;` and `:`, products for `||`, `#` and `::` (saturating at
-    /// infinity). The state estimate `tdl run` and `tdl verify` choose their method by.
-    pub fn product_bound(&self, n: u32) -> f64 {
-        match &self.nodes[n as usize] {
-            HybridNode::Part(p) => self.parts[*p as usize].automaton.num_states() as f64,
-            HybridNode::Seq(kids) | HybridNode::Fallback(kids) => {
-                kids.iter().map(|&k| self.product_bound(k)).sum()
-            }
-            HybridNode::Cond(a, b) => self.product_bound(*a) + self.product_bound(*b),
-            HybridNode::Par(a, b) | HybridNode::Dis(a, b) => {
-                self.product_bound(*a) * self.product_bound(*b)
-            }
-            HybridNode::AsyncRec(r, copies) => {
-                copies.iter().fold(self.product_bound(*r), |acc, &c| {
-                    acc * (self.product_bound(c) + 1.0)
-                })
-            }
-        }
-    }
-}
 
 /// Whether `n` must be split: it is or contains a `||`, `#` or `::` outside any `;;`.
 fn has_product(n: &Node) -> bool {
@@ -248,10 +173,13 @@ pub fn compile_hybrid(
             prov: std::mem::take(&mut g.prov),
         });
     }
+    let (processes, files) = tables(prog, &c.instances);
     Ok(Hybrid {
         task: t.name.clone(),
         alphabet,
         instances: c.instances,
+        processes,
+        files,
         parts,
         nodes,
     })

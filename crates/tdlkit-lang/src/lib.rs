@@ -49,12 +49,13 @@ pub mod token;
 pub mod tree;
 
 pub use abstraction::{compile_abstracted, Abstracted, AbstractionStats};
-pub use compile::{Active, CompileOptions, Compiled, Instance};
+pub use compile::{Active, Arg, CompileOptions, Compiled, Instance, ProcessModel};
 pub use diag::{render, render_all, render_json, Diagnostic, Label, RenderOptions, Severity};
 pub use hybrid::{compile_hybrid, Hybrid, HybridNode, Part};
 pub use program::{FsLoader, Loader, MemLoader, ProcessDef, Program, Resolved, TaskDef};
 pub use props::{PropertyDef, PropertyKind};
 pub use span::{FileId, SourceMap, Span, Spanned};
+pub use tdlkit_ir::CompiledTask;
 
 /// The result of [`format_source`].
 #[derive(Clone, Debug)]
@@ -96,7 +97,57 @@ pub enum TreeFormat {
     Json,
 }
 
+/// The form [`Program::compile_task`] produces.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Form {
+    /// The monolithic automaton, or the hybrid form when it would exceed
+    /// [`CompileOptions::max_states`] (by the hybrid parts' product bound, or error `E0020`).
+    #[default]
+    Auto,
+    /// The monolithic automaton only (`E0020` beyond the limit).
+    Monolithic,
+    /// The hybrid form, its `::` nodes with [`CompileOptions::copies`] slots each.
+    Hybrid,
+}
+
 impl Program {
+    /// Compiles `task` (or the root file's only task) into the compiled task the executor
+    /// and the verifier consume, in the form `form` asks for.
+    ///
+    /// # Errors
+    /// The compiler's diagnostics (of the hybrid compile when `Auto` falls back to it).
+    pub fn compile_task(
+        &self,
+        task: Option<&str>,
+        opts: &CompileOptions,
+        form: Form,
+    ) -> Result<CompiledTask, Vec<Diagnostic>> {
+        match form {
+            Form::Monolithic => return self.compile(task, opts).map(CompiledTask::Monolithic),
+            Form::Hybrid => return self.compile_hybrid(task, opts).map(CompiledTask::Hybrid),
+            Form::Auto => {}
+        }
+        // The hybrid form is cheap (its parts are product-free): when even a generous
+        // fraction of the product bound of its parts is beyond the state limit, the
+        // monolithic compile would only fill memory before failing with E0020 (seconds and
+        // gigabytes for 100 behaviours in parallel), so go hybrid at once. Both forms run
+        // the same traces.
+        let split = self.compile_hybrid(task, opts);
+        if let Ok(h) = &split {
+            if h.product_bound(0) > 1e3 * opts.max_states as f64 {
+                return split.map(CompiledTask::Hybrid);
+            }
+        }
+        match self.compile(task, opts) {
+            Ok(c) => Ok(CompiledTask::Monolithic(c)),
+            // The hybrid form compiled above, not a second time.
+            Err(d) if d.iter().any(|d| d.code == diag::codes::TOO_LARGE) => {
+                split.map(CompiledTask::Hybrid)
+            }
+            Err(d) => Err(d),
+        }
+    }
+
     /// Compiles `task` (or the root file's only task); see [`compile::compile`].
     ///
     /// # Errors

@@ -9,67 +9,7 @@
 //! 1-based. Converting an offset is `O(log L)` for `L` lines (binary search over the line
 //! starts computed once per file).
 
-use serde::Serialize;
-
-/// A half-open byte range `start..end` into one source file.
-///
-/// ```text
-///   Agent := Init ;
-///            ^^^^        Span { start: 9, end: 13 }
-/// ```
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
-pub struct Span {
-    /// Offset of the first byte.
-    pub start: u32,
-    /// Offset one past the last byte.
-    pub end: u32,
-}
-
-impl Span {
-    /// The span `start..end`.
-    pub fn new(start: u32, end: u32) -> Self {
-        debug_assert!(start <= end);
-        Span { start, end }
-    }
-
-    /// An empty span at `at`.
-    pub fn point(at: u32) -> Self {
-        Span { start: at, end: at }
-    }
-
-    /// The smallest span covering both.
-    ///
-    /// ```text
-    ///   self:   ^^^^
-    ///   other:          ^^^
-    ///   merge:  ^^^^^^^^^^^
-    /// ```
-    pub fn merge(self, other: Span) -> Span {
-        Span {
-            start: self.start.min(other.start),
-            end: self.end.max(other.end),
-        }
-    }
-
-    /// Length in bytes.
-    pub fn len(self) -> u32 {
-        self.end - self.start
-    }
-
-    /// Whether the span is empty.
-    pub fn is_empty(self) -> bool {
-        self.start == self.end
-    }
-
-    /// The span as a `usize` range for slicing.
-    pub fn range(self) -> std::ops::Range<usize> {
-        self.start as usize..self.end as usize
-    }
-}
-
-/// The index of a file in a [`SourceMap`].
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
-pub struct FileId(pub u32);
+pub use tdlkit_ir::span::{FileId, Span};
 
 /// A value with the span it was read from.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -59,7 +59,7 @@ fn paper_tdl_holds_every_expression_and_all_compile() {
     assert!(c
         .instances
         .iter()
-        .any(|i| i.name == "GoTo1[3]" && i.copy == Some(3)));
+        .any(|i| i.name == "GoTo1[3]" && i.copy() == Some(3)));
     // `;;` never succeeds.
     let c = p
         .compile(Some("LookTrack"), &CompileOptions::default())

@@ -13,7 +13,8 @@ fn the_multi_room_task_compiles_to_its_three_copy_supervisor() {
     let c = p.compile(None, &CompileOptions::default()).unwrap();
     // The size bench_pipeline.py reports for the same task.
     assert_eq!(c.automaton.num_states(), 20_255);
-    let copies: std::collections::BTreeSet<_> = c.instances.iter().filter_map(|i| i.copy).collect();
+    let copies: std::collections::BTreeSet<_> =
+        c.instances.iter().filter_map(|i| i.copy()).collect();
     assert_eq!(copies.into_iter().collect::<Vec<_>>(), vec![1, 2, 3]);
 }
 

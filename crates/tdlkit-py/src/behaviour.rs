@@ -256,16 +256,3 @@ impl Behaviour for PyBehaviour {
         })
     }
 }
-
-/// The uncontrollable event labels `process` declares (what a behaviour may report).
-pub(crate) fn uncontrollable_labels(prog: &tdlkit_lang::Program, process: &str) -> Vec<String> {
-    prog.process(process)
-        .map(|p| {
-            p.events
-                .iter()
-                .filter(|e| !e.controllable)
-                .map(|e| e.name.clone())
-                .collect()
-        })
-        .unwrap_or_default()
-}

@@ -14,10 +14,10 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use tdlkit_exec::{AgentConfig, Executor, RunConfig, Supervisor};
-use tdlkit_lang::{CompileOptions, Instance};
+use tdlkit_lang::{CompileOptions, CompiledTask, Form, Instance};
 use tdlkit_sim::{platform, Behaviour, Pose, Shape, Value, Vec2, World, PLATFORM_NAMES};
 
-use crate::behaviour::{uncontrollable_labels, PyBehaviour};
+use crate::behaviour::PyBehaviour;
 use crate::lang::{diagnostics_error, PyProgram};
 
 fn raise(
@@ -231,13 +231,22 @@ impl PyRunner {
             ));
         }
         let sup = match (compiled, max_copies) {
-            (_, Some(m)) => tdlkit_exec::supervise_with_limit(prog, task.as_deref(), &opts, m)
-                .map_err(|d| diagnostics_error(py, &d, prog.sources()))?,
+            (_, Some(m)) => {
+                let opts = CompileOptions {
+                    copies: m.max(1),
+                    ..opts
+                };
+                prog.compile_task(task.as_deref(), &opts, Form::Hybrid)
+            }
             // A campaign compiles once per worker and reuses the supervisor.
-            (Some(c), None) if !hybrid => Supervisor::new(c.inner().clone()),
-            (_, None) => tdlkit_exec::supervise(prog, task.as_deref(), &opts, hybrid)
-                .map_err(|d| diagnostics_error(py, &d, prog.sources()))?,
-        };
+            (Some(c), None) if !hybrid => Ok(CompiledTask::Monolithic(c.inner().clone())),
+            (_, None) => {
+                let form = if hybrid { Form::Hybrid } else { Form::Auto };
+                prog.compile_task(task.as_deref(), &opts, form)
+            }
+        }
+        .map(Supervisor::from_task)
+        .map_err(|d| diagnostics_error(py, &d, prog.sources()))?;
         let world = match world_source {
             Some(src) => World::from_toml_str(&src, world).map_err(|e| {
                 raise(
@@ -362,9 +371,14 @@ impl PyRunner {
             ));
         }
         let interrupt: Arc<Mutex<Option<PyErr>>> = Arc::default();
+        let sup_processes = sup.processes().to_vec();
         let mut factory = |inst: &Instance| -> Result<Box<dyn Behaviour>, String> {
             if let Some((_, f)) = factories.iter().find(|(k, _)| *k == inst.process) {
-                let declared = uncontrollable_labels(prog, &inst.process);
+                let declared = sup_processes
+                    .iter()
+                    .find(|p| p.name == inst.process)
+                    .map(|p| p.uncontrollable_labels())
+                    .unwrap_or_default();
                 return Python::with_gil(|py| {
                     let adapter = f
                         .call1(py, (inst.name.clone(), inst.process.clone()))
@@ -392,7 +406,7 @@ impl PyRunner {
             }
             tdlkit_sim::builtin(&inst.process).map_err(|e| format!("{}: {e}", inst.name))
         };
-        let exec = Executor::with_supervisor(prog, sup, world, config, &mut factory)
+        let exec = Executor::with_supervisor(sup, world, config, &mut factory)
             .map_err(|e| raise(py, "RunError", e.0, None, None, Some("behaviours")))?;
         let mut exec = exec;
         if let Some(sup) = supervisor {

@@ -230,8 +230,12 @@ impl PyCompiled {
                 d.set_item("name", &i.name)?;
                 d.set_item("process", &i.process)?;
                 d.set_item("agent", &i.agent)?;
-                d.set_item("copy", i.copy)?;
-                d.set_item("args", &i.args)?;
+                d.set_item("copy", i.copy())?;
+                d.set_item("slots", &i.slots)?;
+                d.set_item(
+                    "args",
+                    i.args.iter().map(|a| a.to_source()).collect::<Vec<_>>(),
+                )?;
                 d.set_item("binds", &i.binds)?;
                 d.set_item("states", &i.states)?;
                 d.set_item("file", file)?;

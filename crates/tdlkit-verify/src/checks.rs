@@ -14,7 +14,7 @@ use std::collections::{BTreeMap, BTreeSet, VecDeque};
 
 use tdlkit_automata::{EventId, StateId, Status};
 
-use crate::model::{base_name, strip_slots, Model, INF};
+use crate::model::{Model, INF};
 use crate::report::{Finding, Kind};
 
 /// Reachable non-final states without moves.
@@ -53,7 +53,7 @@ fn signature(m: &Model, s: StateId) -> Vec<(String, String)> {
         .into_iter()
         .map(|(i, q)| {
             let inst = &m.c.instances[i];
-            (base_name(&inst.name).to_owned(), inst.states[q].clone())
+            (inst.base_name().to_owned(), inst.states[q].clone())
         })
         .collect();
     v.sort();
@@ -219,11 +219,11 @@ pub(crate) fn livelocks(m: &Model, co: &[bool]) -> Vec<Finding> {
         for q in 0..a.num_states() {
             if comp[q] as usize == c && keep[q] {
                 for (i, _) in m.active(StateId(q as u32)) {
-                    leaves.insert(base_name(&m.c.instances[i].name).to_owned());
+                    leaves.insert(m.c.instances[i].base_name().to_owned());
                 }
                 for e in a.edges(StateId(q as u32)) {
                     if !e.event.is_epsilon() && comp[e.target.index()] as usize == c {
-                        events.insert(strip_slots(m.event_name(e.event)));
+                        events.insert(m.unslotted_name(e.event));
                     }
                 }
             }
@@ -395,13 +395,13 @@ pub(crate) fn blocked_uncontrollable(m: &Model) -> Vec<Finding> {
                     if !can {
                         let ij = &m.c.instances[j];
                         blockers.push(format!("`{}` is in `{}`", ij.name, ij.states[r]));
-                        cross_copy |= ij.copy.is_some() && ij.copy != inst.copy;
+                        cross_copy |= ij.copy().is_some() && ij.copy() != inst.copy();
                     }
                 }
                 // One finding per (leaf, event, local state, kind of blocking): copies of a
                 // `::` would otherwise repeat the same race once per slot combination.
                 let key = (
-                    base_name(&inst.name).to_owned(),
+                    inst.base_name().to_owned(),
                     format!(
                         "{}|{}|{}|{}",
                         p.events[ev as usize].name,
@@ -555,7 +555,7 @@ pub(crate) fn failure_causes(m: &Model) -> Vec<Finding> {
                 continue;
             }
             let cost = d + 1 + df[e.target.index()];
-            let key = strip_slots(m.event_name(e.event));
+            let key = m.unslotted_name(e.event);
             let better = !matches!(best.get(&key), Some(b) if b.0 <= cost);
             if better {
                 best.insert(key, (cost, s, e.event, e.target));
@@ -603,7 +603,7 @@ pub(crate) fn nondeterminism(m: &Model) -> Vec<Finding> {
             if w[0].event != w[1].event || w[0].event.is_epsilon() {
                 continue;
             }
-            let key = strip_slots(m.event_name(w[0].event));
+            let key = m.unslotted_name(w[0].event);
             if !seen.insert(key) {
                 continue;
             }

@@ -10,8 +10,8 @@
 
 use std::collections::{BTreeMap, VecDeque};
 
-use tdlkit_automata::{Automaton, EventId, Scope, StateId};
-use tdlkit_lang::{Compiled, ProcessDef, Program};
+use tdlkit_automata::{Automaton, EventId, StateId};
+use tdlkit_lang::{Compiled, ProcessModel, Program};
 
 use crate::report::SpanRef;
 
@@ -30,33 +30,10 @@ pub(crate) struct Model<'a> {
     /// Reachable states in order of increasing `dist`.
     pub order: Vec<StateId>,
     /// The process of each instance.
-    pub procs: Vec<&'a ProcessDef>,
+    pub procs: Vec<&'a ProcessModel>,
     /// Per instance, the compiled id of each of its process's declared events (by index
-    /// into `ProcessDef::events`).
+    /// into `ProcessModel::events`).
     pub events: Vec<Vec<Option<EventId>>>,
-}
-
-/// `GoTo1[2][1]` → `GoTo1`.
-pub(crate) fn base_name(name: &str) -> &str {
-    match name.find('[') {
-        Some(i) => &name[..i],
-        None => name,
-    }
-}
-
-/// An event name with copy slots removed: `GoTo1[2].at_goal` → `GoTo1.at_goal`.
-pub(crate) fn strip_slots(name: &str) -> String {
-    let mut out = String::with_capacity(name.len());
-    let mut depth = 0;
-    for ch in name.chars() {
-        match ch {
-            '[' => depth += 1,
-            ']' if depth > 0 => depth -= 1,
-            _ if depth == 0 => out.push(ch),
-            _ => {}
-        }
-    }
-    out
 }
 
 impl<'a> Model<'a> {
@@ -93,13 +70,12 @@ impl<'a> Model<'a> {
                 }
             }
         }
-        let procs: Vec<&ProcessDef> = c
+        let procs: Vec<&ProcessModel> = c
             .instances
             .iter()
             .map(|i| {
-                prog.process(&i.process)
-                    .or_else(|| prog.processes().iter().find(|p| p.name == i.process))
-                    .expect("every instance's process is in the program")
+                c.process(i)
+                    .expect("a compiled task carries the process of every instance")
             })
             .collect();
         let events = c
@@ -109,14 +85,7 @@ impl<'a> Model<'a> {
             .map(|(inst, p)| {
                 p.events
                     .iter()
-                    .map(|e| {
-                        let name = match e.scope {
-                            Scope::Local => format!("{}.{}", inst.name, e.name),
-                            Scope::Shared => format!("{}.{}", inst.agent, e.name),
-                            Scope::Global => e.name.clone(),
-                        };
-                        a.alphabet().id(&name)
-                    })
+                    .map(|e| a.alphabet().id(&e.compiled_name(inst)))
                     .collect()
             })
             .collect();
@@ -217,5 +186,20 @@ impl<'a> Model<'a> {
     /// The name of event `e`.
     pub fn event_name(&self, e: EventId) -> &str {
         self.a.alphabet().name(e)
+    }
+
+    /// The event's name with its instance's `::` slots removed (`GoTo1[2].at_goal` →
+    /// `GoTo1.at_goal`), from the event's instance and label rather than from its text:
+    /// copies of one leaf share findings.
+    pub fn unslotted_name(&self, e: EventId) -> String {
+        let info = self.a.alphabet().info(e);
+        let inst = info
+            .instance
+            .as_deref()
+            .and_then(|n| self.c.instances.iter().find(|i| i.name == n));
+        match (inst, &info.label) {
+            (Some(i), Some(label)) if !i.slots.is_empty() => format!("{}.{label}", i.base_name()),
+            _ => info.name.clone(),
+        }
     }
 }

@@ -43,7 +43,7 @@ use tdlkit_lang::ast::Order;
 use tdlkit_lang::props::{EventAtom, Goal};
 use tdlkit_lang::{Diagnostic, PropertyKind, Severity, SourceMap};
 
-use crate::model::{strip_slots, Model};
+use crate::model::Model;
 use crate::props::{EventSet, Matcher};
 use crate::report::{format_trace, SpanRef};
 use crate::VerifyOptions;
@@ -532,7 +532,11 @@ fn disablements(m: &Model, plant: &Plant, sup: &Automaton) -> Vec<Disablement> {
                 }
                 _ if d.alphabet().is_controllable(e.event) => {
                     let situation = describe_members(m, &plant.members[s as usize]);
-                    let key = (strip_slots(name), signature(m, &plant.members[s as usize]));
+                    let unslotted = match m.a.alphabet().id(name) {
+                        Some(id) => m.unslotted_name(id),
+                        None => name.to_owned(),
+                    };
+                    let key = (unslotted, signature(m, &plant.members[s as usize]));
                     if found.contains_key(&key) {
                         continue;
                     }
@@ -597,7 +601,7 @@ fn signature(m: &Model, members: &[u32]) -> String {
         .flat_map(|q| m.active(q))
         .map(|(i, q)| {
             let inst = &m.c.instances[i];
-            format!("{}:{}", crate::model::base_name(&inst.name), inst.states[q])
+            format!("{}:{}", inst.base_name(), inst.states[q])
         })
         .collect();
     v.sort();

@@ -5,6 +5,11 @@ use std::time::Instant;
 
 use tdlkit_exec::{AgentConfig, Executor, Kind, RunConfig, RunResult, Supervisor};
 use tdlkit_lang::{Instance, Program};
+
+#[path = "../../tests/common/mod.rs"]
+mod common;
+#[allow(unused_imports)]
+pub use common::{supervise, supervise_with_limit};
 use tdlkit_sim::{platform, Behaviour, World};
 
 pub fn root() -> std::path::PathBuf {
@@ -14,7 +19,7 @@ pub fn root() -> std::path::PathBuf {
 /// An executor of `sup` on `plat` in `worlds/<world>`, seed 1, built-in behaviours, no
 /// samples.
 pub fn executor_with(
-    prog: &Program,
+    _prog: &Program,
     sup: Supervisor,
     world: &str,
     plat: &str,
@@ -36,7 +41,7 @@ pub fn executor_with(
     let mut factory = |inst: &Instance| -> Result<Box<dyn Behaviour>, String> {
         tdlkit_sim::builtin(&inst.process).map_err(|e| e.to_string())
     };
-    Executor::with_supervisor(prog, sup, world, config, &mut factory).expect("starts")
+    Executor::with_supervisor(sup, world, config, &mut factory).expect("starts")
 }
 
 /// `Some((instance, label))` for a reported event, `None` for the supervisor's own.

@@ -15,7 +15,7 @@
 use rustc_hash::FxHashMap;
 
 use tdlkit_automata::Status;
-use tdlkit_lang::{Active, Hybrid};
+use tdlkit_ir::{Active, Hybrid};
 
 use super::{continues, HybridState, Kind, Tables};
 

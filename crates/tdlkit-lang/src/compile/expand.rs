@@ -18,8 +18,8 @@ pub enum Node {
         file: FileId,
         /// Span of the leaf.
         span: Span,
-        /// Arguments in source form.
-        args: Vec<String>,
+        /// Arguments, typed (task parameters substituted).
+        args: Vec<Arg>,
         /// Bound variables.
         binds: Vec<String>,
     },
@@ -41,7 +41,7 @@ impl Expander<'_> {
         e: &Expr,
         file: FileId,
         agent: &str,
-        subst: &HashMap<String, String>,
+        subst: &HashMap<String, Arg>,
     ) -> Result<Node, Diagnostic> {
         match &e.kind {
             ExprKind::Leaf(l) => {
@@ -52,13 +52,16 @@ impl Expander<'_> {
                     )
                     .with_label(file, l.name.span, "not in scope")
                 })?;
-                let args: Vec<String> = l
+                let args: Vec<Arg> = l
                     .args
                     .iter()
                     .flatten()
                     .map(|a| match &a.kind {
-                        ArgKind::Ident(n) => subst.get(n).cloned().unwrap_or_else(|| n.clone()),
-                        _ => a.to_source(),
+                        ArgKind::Ident(n) => subst
+                            .get(n)
+                            .cloned()
+                            .unwrap_or_else(|| Arg::Name(n.clone())),
+                        _ => typed(a),
                     })
                     .collect();
                 match r {
@@ -117,4 +120,25 @@ impl Expander<'_> {
             ),
         }
     }
+}
+
+/// A literal argument as a value (SPEC §3). A number beyond `f64` or a tuple that is
+/// neither a point nor a pose has no value: it stays in source form, resolved like a
+/// name (as arguments were before they were typed).
+pub(crate) fn typed(a: &crate::ast::Arg) -> Arg {
+    let num = |t: &str| t.trim().parse::<f64>().ok().filter(|x| x.is_finite());
+    let value = match &a.kind {
+        ArgKind::Number(n) => num(n).map(Arg::Number),
+        ArgKind::Str(s) => Some(Arg::Text(s.clone())),
+        ArgKind::Point(cs) => {
+            let xs: Option<Vec<f64>> = cs.iter().map(|c| num(c)).collect();
+            match xs.as_deref() {
+                Some(&[x, y]) => Some(Arg::Point([x, y])),
+                Some(&[x, y, t]) => Some(Arg::Pose([x, y, t])),
+                _ => None,
+            }
+        }
+        ArgKind::Ident(n) => Some(Arg::Name(n.clone())),
+    };
+    value.unwrap_or_else(|| Arg::Name(a.to_source()))
 }

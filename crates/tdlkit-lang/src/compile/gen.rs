@@ -223,13 +223,16 @@ impl<'p> Compiler<'p> {
         let inst_name = format!("{name}{suffix}");
         let copy = slots.last().copied();
         let inst = self.instances.len() as u32;
+        let (line, column) = self.prog.sources().file(*file).line_col(span.start);
         self.instances.push(Instance {
             name: inst_name.clone(),
             process: p.name.clone(),
             agent: agent.clone(),
-            copy,
+            slots: slots.to_vec(),
             file: *file,
             span: *span,
+            line: line as u32,
+            column: column as u32,
             args: args.clone(),
             binds: binds.clone(),
             states: p.states.clone(),

@@ -39,7 +39,6 @@
 use std::collections::HashMap;
 
 use rustc_hash::FxHashMap;
-use serde::Serialize;
 use tdlkit_automata::{
     Alphabet, Automaton, AutomatonBuilder, EventId, EventInfo, Scope, StateId, Status,
 };
@@ -81,88 +80,7 @@ impl Default for CompileOptions {
     }
 }
 
-/// One instance of an elementary process in the compiled task.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
-pub struct Instance {
-    /// The instance name, e.g. `GoTo1` or `GoTo1[2]`.
-    pub name: String,
-    /// The process it instantiates.
-    pub process: String,
-    /// The agent it runs on.
-    pub agent: String,
-    /// The innermost `::` slot it belongs to, if any.
-    pub copy: Option<u32>,
-    /// The file of the leaf.
-    #[serde(skip)]
-    pub file: FileId,
-    /// The leaf's span in that file.
-    pub span: Span,
-    /// The leaf's arguments in source form (task parameters substituted).
-    pub args: Vec<String>,
-    /// The variables it binds (`<v>`).
-    pub binds: Vec<String>,
-    /// The local state names of the process, indexed by [`Active::state`].
-    pub states: Vec<String>,
-    /// The instance's alphabet: the ids of its events in the task's alphabet (the compiled
-    /// automaton's, and [`crate::Hybrid::alphabet`]), sorted. A state's live alphabet is
-    /// the union of those of its live instances (SPEC §2).
-    #[serde(skip)]
-    pub events: Vec<u32>,
-}
-
-/// An instance that is live in a compiled state, and its local state.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
-pub struct Active {
-    /// Index into [`Compiled::instances`].
-    pub instance: u32,
-    /// The instance's local state (index into [`Instance::states`]).
-    pub state: u32,
-}
-
-/// The result of compiling a task.
-#[derive(Clone, Debug)]
-pub struct Compiled {
-    /// The task's name.
-    pub task: String,
-    /// The supervisor automaton.
-    pub automaton: Automaton,
-    /// Every instance, in order of creation.
-    pub instances: Vec<Instance>,
-    pub(crate) provenance: Option<Provenance>,
-}
-
-impl Compiled {
-    /// The instances live in state `s` with their local states (an instance is live from
-    /// the moment its leaf is entered until it reaches a final state or is interrupted).
-    /// `None` if the automaton was minimised or `s` is out of range.
-    pub fn active(&self, s: StateId) -> Option<&[Active]> {
-        self.provenance.as_ref()?.get(s.index()).map(|b| &b[..])
-    }
-
-    /// Whether per-state provenance is available (not after minimisation).
-    pub fn has_provenance(&self) -> bool {
-        self.provenance.is_some()
-    }
-
-    /// A readable name for state `s`: `GoTo1:moving, Detect1:watching`, or its status.
-    pub fn describe_state(&self, s: StateId) -> String {
-        if let Some(st) = self.automaton.status(s) {
-            return st.as_str().to_owned();
-        }
-        match self.active(s) {
-            Some(a) if !a.is_empty() => a
-                .iter()
-                .map(|x| {
-                    let i = &self.instances[x.instance as usize];
-                    format!("{}:{}", i.name, i.states[x.state as usize])
-                })
-                .collect::<Vec<_>>()
-                .join(", "),
-            Some(_) => "-".to_owned(),
-            None => format!("s{}", s.0),
-        }
-    }
-}
+pub use tdlkit_ir::{Active, Arg, Compiled, Instance, ProcessModel, Provenance};
 
 mod expand;
 mod gen;
@@ -237,10 +155,13 @@ fn compile_node(
     let automaton = to_automaton(&c.events.infos, &g, None).map_err(|e| {
         Diagnostic::error(codes::TOO_LARGE, format!("cannot build the automaton: {e}"))
     })?;
+    let (processes, files) = tables(prog, &c.instances);
     let mut compiled = Compiled {
         task: name.to_owned(),
         automaton,
         instances: c.instances,
+        processes,
+        files,
         provenance: Some(std::mem::take(&mut g.prov)),
     };
     if opts.minimize {
@@ -257,6 +178,46 @@ fn compile_node(
         compiled.provenance = None;
     }
     Ok(compiled)
+}
+
+/// The tables a compiled task carries: the process model of every instance, once each in
+/// order of first use, and the names of the program's files (what [`Instance::file`]
+/// indexes).
+pub(crate) fn tables(prog: &Program, instances: &[Instance]) -> (Vec<ProcessModel>, Vec<String>) {
+    let mut processes: Vec<ProcessModel> = Vec::new();
+    for i in instances {
+        if processes.iter().any(|p| p.name == i.process) {
+            continue;
+        }
+        if let Some(p) = prog.process(&i.process) {
+            processes.push(process_model(p));
+        }
+    }
+    let map = prog.sources();
+    let files = (0..map.len())
+        .map(|f| map.file(FileId(f as u32)).name().to_owned())
+        .collect();
+    (processes, files)
+}
+
+/// A checked process as the compiled task carries it.
+pub fn process_model(p: &crate::program::ProcessDef) -> ProcessModel {
+    ProcessModel {
+        name: p.name.clone(),
+        states: p.states.clone(),
+        initial: p.initial,
+        status: p.status.clone(),
+        events: p
+            .events
+            .iter()
+            .map(|e| tdlkit_ir::ProcessEvent {
+                name: e.name.clone(),
+                controllable: e.controllable,
+                scope: e.scope,
+            })
+            .collect(),
+        transitions: p.transitions.clone(),
+    }
 }
 
 /// Converts `g` into an engine automaton. With `marked = Some(st)`, only states of status
@@ -299,9 +260,6 @@ pub(crate) fn to_automaton(
     }
     b.build()
 }
-
-/// Per-state lists of live instances.
-type Provenance = Vec<Box<[Active]>>;
 
 /// Test support: compile a task and return one automaton per status, each marking only the
 /// states of that status (success, failure, bound), to compare languages status by status.
