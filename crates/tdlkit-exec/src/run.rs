@@ -257,8 +257,22 @@ impl Executor {
         &self.sim
     }
 
+    /// The simulation clock, as behaviours see it (a sum of `dt` steps).
     fn now(&self) -> f64 {
         self.sim.time()
+    }
+
+    /// The time stamp of what happens in the current tick, for the records: integer ticks
+    /// times the tick length in integer nanoseconds, so it prints exactly (`0.9`, not the
+    /// `0.8999999999999999` a sum of `0.1` steps gives). The simulation's own clock stays
+    /// the sum, which the behaviours' timers are judged by, so same-seed runs are unchanged.
+    fn stamp(&self) -> f64 {
+        self.stamp_ns() as f64 / 1e9
+    }
+
+    /// [`Executor::stamp`] in integer nanoseconds (MCAP's clock).
+    pub fn stamp_ns(&self) -> u64 {
+        self.ticks * (self.config.dt * 1e9).round() as u64
     }
 
     fn record(&mut self, event: EventId, kind: Kind, instance: Option<u32>, note: Option<String>) {
@@ -276,7 +290,7 @@ impl Executor {
         let inst = instance.map(|i| self.sup.instances()[i as usize].name.clone());
         self.tick_events.push(name.clone());
         self.trace.push(TraceEntry {
-            t: self.now(),
+            t: self.stamp(),
             event: name,
             kind,
             instance: inst,
@@ -573,7 +587,7 @@ impl Executor {
             let r = self.sim.robot(agent.robot);
             let (p, o) = (r.true_pose(), r.odometry());
             self.samples.push(Sample {
-                t: self.sim.time(),
+                t: self.stamp(),
                 agent: agent.name.clone(),
                 pose: (p.x, p.y, p.theta),
                 odom: (o.x, o.y, o.theta),
@@ -629,9 +643,9 @@ impl Executor {
         self.ended.is_some()
     }
 
-    /// Simulated seconds so far.
+    /// Simulated seconds so far (exact: see [`Executor::stamp_ns`]).
     pub fn time(&self) -> f64 {
-        self.sim.time()
+        self.stamp()
     }
 
     /// One tick; returns whether the run has ended.
@@ -701,7 +715,7 @@ impl Executor {
         }
         let (_, state, describe) = self.last_logged.as_ref().expect("set above");
         self.sup_log
-            .push((self.now(), *state, describe.clone(), events));
+            .push((self.stamp(), *state, describe.clone(), events));
     }
 
     /// Ends the run (stopping every behaviour) and returns its record.
@@ -723,7 +737,7 @@ impl Executor {
             status: self.ended.clone().unwrap_or_else(|| "timeout".into()),
             goal_reached,
             collisions,
-            sim_time: self.sim.time(),
+            sim_time: self.stamp(),
             path_length: first.path_length(),
             final_odometry_error: first.odometry_error(),
             events: self.trace.len(),

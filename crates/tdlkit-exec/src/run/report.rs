@@ -16,7 +16,7 @@ impl Executor {
     /// `<instance>.error` entry, rather than leaving the instance stuck until the time limit.
     pub(super) fn fail_instance(&mut self, i: u32, note: String) {
         self.faults.push(Fault {
-            t: self.now(),
+            t: self.stamp(),
             instance: self.sup.instances()[i as usize].name.clone(),
             note: note.clone(),
         });
