@@ -9,6 +9,7 @@ __version__: str
 __all__ = [
     "Automaton",
     "Compiled",
+    "CompiledTask",
     "Program",
     "Runner",
     "__version__",
@@ -139,10 +140,25 @@ class Program:
 def format_source(source: bytes, path: str) -> tuple[str | None, str, str]: ...
 
 @final
+class CompiledTask:
+    @staticmethod
+    def compile(
+        program: Program, task: str | None = None, copies: int = 3, hybrid: bool = False
+    ) -> CompiledTask: ...
+    @staticmethod
+    def from_json(text: str, path: str | None = None) -> CompiledTask: ...
+    def to_json(self) -> str: ...
+    @property
+    def task(self) -> str: ...
+    @property
+    def is_hybrid(self) -> bool: ...
+    def files(self) -> list[str]: ...
+
+@final
 class Runner:
     def __new__(
         cls,
-        program: Program,
+        program: Program | None,
         task: str | None,
         world: str,
         platform_name: str,
@@ -165,6 +181,7 @@ class Runner:
         hybrid: bool = False,
         max_copies: int | None = None,
         profile: str | None = None,
+        task_ir: CompiledTask | None = None,
     ) -> Runner: ...
     def advance(self, until: float) -> bool: ...
     def stream_trace(self, path: str) -> None: ...

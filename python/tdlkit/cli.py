@@ -12,7 +12,7 @@ import json
 import os
 import sys
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 import click
 
@@ -166,7 +166,15 @@ def _text_listing(c: lang.Compiled) -> str:
 @main.command()
 @click.argument("file", type=click.Path(dir_okay=False))
 @click.option("--task", default=None, help="The task to compile (optional with one task).")
-@click.option("--format", "fmt", type=click.Choice(["json", "dot", "gen", "text"]), default="json")
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["json", "dot", "gen", "text", "ir"]),
+    default="json",
+    help="json/dot/gen/text: the supervisor automaton; ir: the whole compiled task "
+    "(instances, typed arguments, process models), which `tdl run TASK.json` runs "
+    "without its source.",
+)
 @click.option("--copies", type=click.IntRange(1, 64), default=3, help="Bound k of `::` copies.")
 @click.option("--minimize", is_flag=True, help="Minimise the supervisor (keeps statuses).")
 @click.option("-o", "--output", "out", default=None, help="Write here instead of stdout.")
@@ -174,6 +182,16 @@ def compile(
     file: str, task: str | None, fmt: str, copies: int, minimize: bool, out: str | None
 ) -> None:
     """Compile a task into its supervisor automaton."""
+    if fmt == "ir":
+        from tdlkit import _core
+
+        prog = _load(file)
+        try:
+            ir = _core.CompiledTask.compile(prog._inner, task, copies)
+        except TdlError as exc:
+            _report_tdl_error(exc)
+        _emit(ir.to_json() + "\n", out)
+        return
     c = _compiled(file, task, copies, minimize)
     a = c.automaton
     if fmt == "json":
@@ -441,7 +459,18 @@ def run(
         if not eq or not name:
             _fail(f"--param takes name=value, got `{p}`", 2)
         parsed[name] = value
-    prog = _load(file)
+    from tdlkit.run import is_compiled_task, load_compiled_task
+
+    source: Any = file
+    if is_compiled_task(file):
+        # Read once here for a clean error; the run reads it again by path, so its
+        # provenance hashes the task file.
+        try:
+            load_compiled_task(file)
+        except TdlkitError as exc:
+            _fail(str(exc))
+    else:
+        source = _load(file)
     guard = None
     if supervisor_path is not None:
         from tdlkit.automaton import Automaton
@@ -465,7 +494,7 @@ def run(
     signum = 0
     try:
         result = run_task(
-            prog,
+            source,
             task,
             world=world,
             platform=platform,

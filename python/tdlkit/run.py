@@ -213,8 +213,22 @@ def _pose(v: Sequence[float] | None) -> tuple[float, float, float] | None:
     return (float(v[0]), float(v[1]), float(v[2]))
 
 
+def is_compiled_task(source: object) -> bool:
+    """Whether ``source`` names a compiled task's JSON form (``tdl compile --format ir``)."""
+    return isinstance(source, (str, os.PathLike)) and str(source).endswith(".json")
+
+
+def load_compiled_task(path: str | os.PathLike[str]) -> _core.CompiledTask:
+    """Reads a compiled task (``tdl compile --format ir``): it runs without its source."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RunError(f"cannot read {path}: {exc}", path=str(path)) from None
+    return _core.CompiledTask.from_json(text, str(path))
+
+
 def run(
-    source: str | os.PathLike[str] | Program,
+    source: str | os.PathLike[str] | Program | _core.CompiledTask,
     task: str | None = None,
     *,
     world: str | os.PathLike[str],
@@ -238,6 +252,10 @@ def run(
     stream_trace: str | os.PathLike[str] | None = None,
 ) -> Run:
     """Runs ``task`` of a TDL file (or program) in ``world`` on ``platform``.
+
+    ``source`` may also be a compiled task (:class:`tdlkit._core.CompiledTask`, or the path
+    of its JSON form, ``tdl compile --format ir``): it runs without its source, the same
+    trace as compiling the file here.
 
     Raises:
         TdlSyntaxError, TdlCheckError: the program or task is invalid.
@@ -276,12 +294,23 @@ def run(
         raise RunError(
             f"max_time and dt must be positive, got {max_time} and {dt}", field="max_time"
         )
-    program = source if isinstance(source, Program) else load(source)
+    ir: _core.CompiledTask | None = None
+    ir_path: str | None = None
+    program: Program | None = None
+    if isinstance(source, _core.CompiledTask):
+        ir = source
+    elif is_compiled_task(source):
+        ir_path = str(source)
+        ir = load_compiled_task(ir_path)
+    else:
+        program = source if isinstance(source, Program) else load(source)
+    if ir is not None and task not in (None, ir.task):
+        raise RunError(f"the compiled task is `{ir.task}`, not `{task}`", field="task")
     wpath = world_path(world)
     extra = [(name, plat, _pose(pose)) for name, (plat, pose) in (agents or {}).items()]
     g = (float(goal[0]), float(goal[1])) if goal is not None else None
     runner = _core.Runner(
-        program._inner,
+        program._inner if program is not None else None,
         task,
         str(wpath),
         platform,
@@ -299,6 +328,7 @@ def run(
         supervisor=supervisor._inner if supervisor is not None else None,
         hybrid=hybrid,
         max_copies=max_copies,
+        task_ir=ir,
     )
     step = max(dt, progress_every) if progress is not None else max_time
     if stream_trace is not None:
@@ -318,10 +348,17 @@ def run(
         runner.interrupt()
     raw = json.loads(runner.finish())
     used_goal = raw.get("goal")
-    names = [t.name for t in program.tasks]
+    names = [t.name for t in program.tasks] if program is not None else [ir.task] if ir else []
     summary = raw["summary"]
+    settings = (start, goal, max_time, strict, copies)
     summary["provenance"] = provenance(
-        program, task, wpath, platform, seed, params, (start, goal, max_time, strict, copies)
+        program if program is not None else ir_path or ir,
+        task if task is not None or ir is None else ir.task,
+        wpath,
+        platform,
+        seed,
+        params,
+        settings,
     )
     result = Run(
         summary=summary,
@@ -343,7 +380,7 @@ def run(
 
 
 def provenance(
-    program: Program,
+    program: Program | str | _core.CompiledTask | None,
     task: str | None,
     world: Path,
     platform: str,
@@ -355,12 +392,20 @@ def provenance(
     import hashlib
 
     start, goal, max_time, strict, copies = settings
-    files = {
-        name: hashlib.sha256(text.encode("utf-8")).hexdigest()
-        for name, text in program._inner.sources()
-        if name != "<prelude>"
-    }
-    names = [t.name for t in program.tasks]
+    if isinstance(program, Program):
+        files = {
+            name: hashlib.sha256(text.encode("utf-8")).hexdigest()
+            for name, text in program._inner.sources()
+            if name != "<prelude>"
+        }
+        names = [t.name for t in program.tasks]
+    elif isinstance(program, str):
+        # A compiled task run without its source: the hash of the task file itself.
+        files = {program: hashlib.sha256(Path(program).read_bytes()).hexdigest()}
+        names = []
+    else:
+        files = {}
+        names = [program.task] if program is not None else []
     return {
         "task": task or (names[0] if len(names) == 1 else None),
         "files": files,

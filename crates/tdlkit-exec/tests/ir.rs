@@ -108,7 +108,10 @@ fn a_task_read_back_from_json_runs_the_same_trace_without_its_source() {
         // Times are integer ticks of 0.1 s, printed exactly (not `0.8999999999999999`).
         for e in &a.trace {
             let text = format!("{}", e.t);
-            assert!(text.split('.').nth(1).is_none_or(|d| d.len() == 1), "{text}");
+            assert!(
+                text.split('.').nth(1).is_none_or(|d| d.len() == 1),
+                "{text}"
+            );
         }
         let end = format!("{}", a.summary.sim_time);
         assert!(end.split('.').nth(1).is_none_or(|d| d.len() == 1), "{end}");

@@ -118,6 +118,60 @@ fn world_start(world: &World, agent: &str, index: usize) -> Pose {
 /// `(agent, platform or default, start pose or the world's)` as passed from Python.
 type AgentSpec = (String, Option<String>, Option<(f64, f64, f64)>);
 
+/// The supervisor of `task` compiled from `prog`: the monolithic automaton, or (asked for,
+/// or when it is too large) the hybrid supervisor that interprets the task's operators on
+/// the fly.
+fn compile_supervisor(
+    py: Python<'_>,
+    prog: &tdlkit_lang::Program,
+    task: Option<&str>,
+    copies: u32,
+    hybrid: bool,
+    max_copies: Option<u32>,
+    compiled: Option<PyRef<'_, crate::lang::PyCompiled>>,
+) -> PyResult<Supervisor> {
+    if prog.has_errors() {
+        let errors: Vec<_> = prog
+            .diagnostics()
+            .iter()
+            .filter(|d| d.is_error())
+            .cloned()
+            .collect();
+        return Err(diagnostics_error(py, &errors, prog.sources()));
+    }
+    let opts = CompileOptions {
+        copies,
+        ..CompileOptions::default()
+    };
+    // The monolithic automaton, or (asked for, or when it is too large) the hybrid
+    // supervisor that interprets the task's operators on the fly.
+    // `max_copies`: the run-time safety limit on live copies of each `::` (SPEC §4), a
+    // hybrid run whatever `hybrid` says; `copies` stays the analysis bound.
+    if max_copies == Some(0) {
+        return Err(pyo3::exceptions::PyValueError::new_err(
+            "max_copies must be at least 1",
+        ));
+    }
+    let sup = match (compiled, max_copies) {
+        (_, Some(m)) => {
+            let opts = CompileOptions {
+                copies: m.max(1),
+                ..opts
+            };
+            prog.compile_task(task, &opts, Form::Hybrid)
+        }
+        // A campaign compiles once per worker and reuses the supervisor.
+        (Some(c), None) if !hybrid => Ok(CompiledTask::Monolithic(c.inner().clone())),
+        (_, None) => {
+            let form = if hybrid { Form::Hybrid } else { Form::Auto };
+            prog.compile_task(task, &opts, form)
+        }
+    }
+    .map(Supervisor::from_task)
+    .map_err(|d| diagnostics_error(py, &d, prog.sources()))?;
+    Ok(sup)
+}
+
 /// A run in progress: tick it forward with `advance`, then `finish`.
 #[pyclass(module = "tdlkit._core", name = "Runner")]
 pub(crate) struct PyRunner {
@@ -165,11 +219,12 @@ impl PyRunner {
     #[pyo3(signature = (program, task, world, platform_name, *, start=None, agents=Vec::new(), seed=0,
                     dt=0.1, max_time=600.0, strict=false, goal=None, params=Vec::new(), copies=3,
                     behaviours=None, sample_every=1, world_source=None, overrides=Vec::new(),
-                    compiled=None, supervisor=None, hybrid=false, max_copies=None, profile=None))]
+                    compiled=None, supervisor=None, hybrid=false, max_copies=None, profile=None,
+                    task_ir=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
-        program: &PyProgram,
+        program: Option<PyRef<'_, PyProgram>>,
         task: Option<String>,
         world: &str,
         platform_name: &str,
@@ -191,6 +246,7 @@ impl PyRunner {
         hybrid: bool,
         max_copies: Option<u32>,
         profile: Option<String>,
+        task_ir: Option<PyRef<'_, crate::task::PyCompiledTask>>,
     ) -> PyResult<Self> {
         // A hardware profile (a TOML file) replaces the platforms' sensor and odometry
         // values before the campaign's noise overrides scale them.
@@ -207,46 +263,25 @@ impl PyRunner {
             })?),
             None => None,
         };
-        let prog = program.inner();
-        if prog.has_errors() {
-            let errors: Vec<_> = prog
-                .diagnostics()
-                .iter()
-                .filter(|d| d.is_error())
-                .cloned()
-                .collect();
-            return Err(diagnostics_error(py, &errors, prog.sources()));
-        }
-        let opts = CompileOptions {
-            copies,
-            ..CompileOptions::default()
+        // The supervisor: of a compiled task read from its JSON form (no source needed), or
+        // compiled here from the program.
+        let sup = match (task_ir, program) {
+            (Some(t), _) => Supervisor::from_task(t.inner().clone()),
+            (None, None) => {
+                return Err(PyValueError::new_err(
+                    "a run needs a program or a compiled task",
+                ))
+            }
+            (None, Some(program)) => compile_supervisor(
+                py,
+                program.inner(),
+                task.as_deref(),
+                copies,
+                hybrid,
+                max_copies,
+                compiled,
+            )?,
         };
-        // The monolithic automaton, or (asked for, or when it is too large) the hybrid
-        // supervisor that interprets the task's operators on the fly.
-        // `max_copies`: the run-time safety limit on live copies of each `::` (SPEC §4), a
-        // hybrid run whatever `hybrid` says; `copies` stays the analysis bound.
-        if max_copies == Some(0) {
-            return Err(pyo3::exceptions::PyValueError::new_err(
-                "max_copies must be at least 1",
-            ));
-        }
-        let sup = match (compiled, max_copies) {
-            (_, Some(m)) => {
-                let opts = CompileOptions {
-                    copies: m.max(1),
-                    ..opts
-                };
-                prog.compile_task(task.as_deref(), &opts, Form::Hybrid)
-            }
-            // A campaign compiles once per worker and reuses the supervisor.
-            (Some(c), None) if !hybrid => Ok(CompiledTask::Monolithic(c.inner().clone())),
-            (_, None) => {
-                let form = if hybrid { Form::Hybrid } else { Form::Auto };
-                prog.compile_task(task.as_deref(), &opts, form)
-            }
-        }
-        .map(Supervisor::from_task)
-        .map_err(|d| diagnostics_error(py, &d, prog.sources()))?;
         let world = match world_source {
             Some(src) => World::from_toml_str(&src, world).map_err(|e| {
                 raise(

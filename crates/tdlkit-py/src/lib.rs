@@ -12,6 +12,7 @@ use pyo3::types::{PyDict, PyList};
 mod behaviour;
 mod exec;
 mod lang;
+mod task;
 mod verify;
 
 use tdlkit_automata as engine;
@@ -515,6 +516,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(modular_supcon, m)?)?;
     lang::register(m)?;
     exec::register(m)?;
+    task::register(m)?;
     verify::register(m)?;
     Ok(())
 }
