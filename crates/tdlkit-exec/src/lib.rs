@@ -15,6 +15,7 @@ pub mod args;
 mod hybrid;
 mod record;
 mod run;
+mod spec;
 mod supervisor;
 
 pub use hybrid::{HybridMove, HybridState};
@@ -22,4 +23,5 @@ pub use run::{
     run_builtin, AgentConfig, Executor, Factory, Fault, Kind, RunConfig, RunResult, Sample,
     StartError, Summary, TraceEntry,
 };
+pub use spec::{AgentSpec, RunSpec, SpecError};
 pub use supervisor::{Move, Refusal, Supervisor};

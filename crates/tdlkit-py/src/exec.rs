@@ -13,9 +13,9 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use tdlkit_exec::{AgentConfig, Executor, RunConfig, Supervisor};
+use tdlkit_exec::{AgentSpec, Executor, RunSpec, Supervisor};
 use tdlkit_lang::{CompileOptions, CompiledTask, Form, Instance};
-use tdlkit_sim::{platform, Behaviour, Pose, Shape, Value, Vec2, World, PLATFORM_NAMES};
+use tdlkit_sim::{platform, Behaviour, Pose, Shape, Vec2, World, PLATFORM_NAMES};
 
 use crate::behaviour::PyBehaviour;
 use crate::lang::{diagnostics_error, PyProgram};
@@ -52,71 +52,8 @@ fn load_world(py: Python<'_>, path: &str) -> PyResult<World> {
     })
 }
 
-/// Scales a platform's noise for experiment campaigns: `sonar_noise` and `odometry_slip`
-/// multiply the configured errors, `door_false_positive` sets the detector's rate.
-fn apply_overrides(
-    py: Python<'_>,
-    mut p: tdlkit_sim::Platform,
-    overrides: &[(String, f64)],
-) -> PyResult<tdlkit_sim::Platform> {
-    for (key, value) in overrides {
-        let v = *value;
-        if !v.is_finite() || v < 0.0 {
-            return Err(raise(
-                py,
-                "RunError",
-                format!("override {key} must be a finite number ≥ 0, got {v}"),
-                None,
-                None,
-                Some(key),
-            ));
-        }
-        match key.as_str() {
-            "sonar_noise" => {
-                if let Some(s) = p.sonar.as_mut() {
-                    s.noise *= v;
-                    s.noise_per_metre *= v;
-                }
-            }
-            "odometry_slip" => {
-                let o = &mut p.odometry;
-                o.slip *= v;
-                o.left_scale_error *= v;
-                o.right_scale_error *= v;
-                o.wheel_base_error *= v;
-            }
-            "door_false_positive" => {
-                if let Some(d) = p.door_detector.as_mut() {
-                    d.false_positive = v.min(1.0);
-                }
-            }
-            _ => {
-                return Err(raise(
-                    py,
-                    "RunError",
-                    format!("unknown override `{key}` (known: sonar_noise, odometry_slip, door_false_positive)"),
-                    None,
-                    None,
-                    Some(key),
-                ))
-            }
-        }
-    }
-    Ok(p)
-}
-
-fn world_start(world: &World, agent: &str, index: usize) -> Pose {
-    if let Some(p) = world.start(agent) {
-        return p;
-    }
-    match world.starts().get(index) {
-        Some(s) => s.pose,
-        None => world.default_start(),
-    }
-}
-
 /// `(agent, platform or default, start pose or the world's)` as passed from Python.
-type AgentSpec = (String, Option<String>, Option<(f64, f64, f64)>);
+type AgentArg = (String, Option<String>, Option<(f64, f64, f64)>);
 
 /// The supervisor of `task` compiled from `prog`: the monolithic automaton, or (asked for,
 /// or when it is too large) the hybrid supervisor that interprets the task's operators on
@@ -229,7 +166,7 @@ impl PyRunner {
         world: &str,
         platform_name: &str,
         start: Option<(f64, f64, f64)>,
-        agents: Vec<AgentSpec>,
+        agents: Vec<AgentArg>,
         seed: u64,
         dt: f64,
         max_time: f64,
@@ -295,90 +232,33 @@ impl PyRunner {
             })?,
             None => load_world(py, world)?,
         };
-        // The robots: the default agent first (with `start`), then every other agent the task
-        // names, each on `platform_name` at its world start unless `agents` says otherwise.
-        let mut wanted: Vec<AgentSpec> = Vec::new();
-        if sup.instances().iter().any(|i| i.agent == "self") {
-            wanted.push(("self".to_owned(), None, None));
-        }
-        for inst in sup.instances() {
-            if !wanted.iter().any(|(n, _, _)| *n == inst.agent) {
-                wanted.push((inst.agent.clone(), None, None));
-            }
-        }
-        if let Some(first) = wanted.first_mut() {
-            first.2 = start;
-        }
-        for (name, plat, pose) in agents {
-            match wanted.iter_mut().find(|(n, _, _)| *n == name) {
-                Some(slot) => {
-                    slot.1 = plat.or(slot.1.take());
-                    slot.2 = pose.or(slot.2);
-                }
-                None => wanted.push((name, plat, pose)),
-            }
-        }
-        let mut agent_configs = Vec::new();
-        for (i, (name, plat, start)) in wanted.iter().enumerate() {
-            let plat = plat.as_deref().unwrap_or(platform_name);
-            let platform = platform(plat).map_err(|_| {
-                raise(
-                    py,
-                    "RunError",
-                    format!(
-                        "unknown platform `{plat}` (platforms: {})",
-                        PLATFORM_NAMES.join(", ")
-                    ),
-                    None,
-                    None,
-                    Some("platform"),
-                )
-            })?;
-            let start = start
-                .map(|(x, y, t)| Pose::new(x, y, t))
-                .unwrap_or_else(|| world_start(&world, name, i));
-            let platform = match &profile {
-                Some(p) => p.apply(platform),
-                None => platform,
-            };
-            let platform = apply_overrides(py, platform, &overrides)?;
-            agent_configs.push(AgentConfig {
-                name: name.clone(),
-                platform,
-                start,
-            });
-        }
-        tdlkit_exec::args::check_params(sup.instances(), params.iter().map(|(k, _)| k.as_str()))
-            .map_err(|m| raise(py, "RunError", m, None, None, Some("params")))?;
-        let params: Vec<(String, Value)> = params
-            .iter()
-            .map(|(k, v)| (k.clone(), tdlkit_exec::args::parse_param(v)))
-            .collect();
-        // `--param goal=x,y` is the run's destination, as `--goal` is: the summary judges
-        // the goal the task drives to, not the world's default.
-        let param_goal = params
-            .iter()
-            .find(|(k, _)| k == "goal")
-            .and_then(|(_, v)| match v {
-                Value::Point(p) => Some(*p),
-                Value::Pose(p) => Some(p.position()),
-                _ => None,
-            });
-        let goal = goal
-            .map(|(x, y)| Vec2::new(x, y))
-            .or(param_goal)
-            .or_else(|| world.default_goal());
-        let config = RunConfig {
+        // Every decision about robots, goal and parameters is the run specification's.
+        let spec = RunSpec {
+            start: start.map(|(x, y, t)| Pose::new(x, y, t)),
+            agents: agents
+                .into_iter()
+                .map(|(name, platform, start)| AgentSpec {
+                    name,
+                    platform,
+                    start: start.map(|(x, y, t)| Pose::new(x, y, t)),
+                })
+                .collect(),
             seed,
             dt,
             max_time,
             strict,
-            goal,
+            goal: goal.map(|(x, y)| Vec2::new(x, y)),
             params,
-            agents: agent_configs,
             sample_every,
-            ..RunConfig::default()
+            profile,
+            overrides,
+            ..RunSpec::new(world, platform_name)
         };
+        let config = spec
+            .config(sup.instances())
+            .map_err(|e| raise(py, "RunError", e.message, None, None, Some(e.field)))?;
+        let goal = config.goal;
+        let world = spec.world;
         let factories: Vec<(String, PyObject)> = match &behaviours {
             Some(d) => d
                 .iter()
