@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use tdlkit_ir::Instance;
+use tdlkit_ir::{Instance, RunStatus};
 use tdlkit_sim::{Behaviour, Platform, Pose, Value, Vec2};
 
 /// One robot of the run.
@@ -112,9 +112,8 @@ pub struct Sample {
 /// The outcome of a run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
-    /// `success`, `failure`, `timeout`, `bound`, `interrupted` (a signal stopped it), or
-    /// `error` (the run could not start).
-    pub status: String,
+    /// How the run ended.
+    pub status: RunStatus,
     /// Whether the first robot ended within the tolerance of the goal.
     pub goal_reached: bool,
     /// Contacts of all robots.

@@ -24,7 +24,7 @@
 //! is a deterministic function of the task, the world, the configuration and the seed.
 
 use tdlkit_automata::{EventId, Status};
-use tdlkit_ir::{Compiled, CompiledTask, Instance, ProcessModel};
+use tdlkit_ir::{Compiled, CompiledTask, Instance, ProcessModel, RunStatus};
 use tdlkit_sim::{
     arbitrate, AgentState, Behaviour, Command, KnownMap, Observation, ObstacleMemory, Params,
     RobotId, SensorFrame, Sim, Step, Value, Vec2, World,
@@ -76,7 +76,7 @@ pub struct Executor {
     last_logged: Option<(u64, u32, String)>,
     failure_event: Option<String>,
     drivers: Vec<String>,
-    ended: Option<String>,
+    ended: Option<RunStatus>,
     ticks: u64,
     /// Behaviour faults (exceptions, overruns, start errors), in order.
     faults: Vec<Fault>,
@@ -629,7 +629,7 @@ impl Executor {
     /// then records what happened so far. No effect on a run that has ended.
     pub fn interrupt(&mut self) {
         if self.ended.is_none() {
-            self.ended = Some("interrupted".into());
+            self.ended = Some(RunStatus::Interrupted);
         }
     }
 
@@ -660,11 +660,11 @@ impl Executor {
         self.settle();
         if self.ended.is_none() {
             if let Some(st) = self.sup.status() {
-                self.ended = Some(st.as_str().to_owned());
+                self.ended = Some(st.into());
             }
         }
         if self.ended.is_none() && self.now() + 1e-9 >= self.config.max_time {
-            self.ended = Some("timeout".into());
+            self.ended = Some(RunStatus::Timeout);
         }
         if self.ended.is_some() {
             self.log_tick();
@@ -734,7 +734,7 @@ impl Executor {
             .is_some_and(|g| pose.position().dist(g) <= self.config.goal_tolerance);
         let collisions = self.sim.robots().iter().map(|r| r.collisions()).sum();
         let summary = Summary {
-            status: self.ended.clone().unwrap_or_else(|| "timeout".into()),
+            status: self.ended.unwrap_or(RunStatus::Timeout),
             goal_reached,
             collisions,
             sim_time: self.stamp(),

@@ -6,6 +6,7 @@
 mod common;
 use common::{supervise, supervise_with_limit};
 use tdlkit_exec::{AgentConfig, Executor, RunConfig, RunResult};
+use tdlkit_ir::RunStatus;
 use tdlkit_lang::{CompileOptions, Instance, Program};
 use tdlkit_sim::{platform, Behaviour, BehaviourError, Observation, Params, Step, World};
 
@@ -91,7 +92,7 @@ fn more_live_copies_than_the_analysis_bound_need_the_safety_limit() {
         let sup = supervise(&prog, Some("Fan"), &o, hybrid).unwrap();
         assert_eq!(sup.is_hybrid(), hybrid);
         let r = run(sup);
-        assert_eq!(r.summary.status, "bound", "{:?}", events(&r));
+        assert_eq!(r.summary.status, RunStatus::Bound, "{:?}", events(&r));
         assert!(events(&r).contains(&"Wait1[3].start"));
         assert!(!events(&r).iter().any(|e| e.starts_with("Wait1[4]")));
     }
@@ -100,7 +101,7 @@ fn more_live_copies_than_the_analysis_bound_need_the_safety_limit() {
     assert!(sup.is_hybrid());
     assert_eq!(sup.instances().len(), 1 + 8);
     let r = run(sup);
-    assert_eq!(r.summary.status, "success", "{:?}", events(&r));
+    assert_eq!(r.summary.status, RunStatus::Success, "{:?}", events(&r));
     let ev = events(&r);
     for j in 1..=5 {
         for label in ["start", "done"] {
@@ -123,6 +124,6 @@ Fan := Burst<v> :: Wait(0.2);
     let prog = Program::from_source(few, "few.tdl");
     let a = run(supervise(&prog, Some("Fan"), &o, false).unwrap());
     let b = run(supervise_with_limit(&prog, Some("Fan"), &o, 32).unwrap());
-    assert_eq!(a.summary.status, "success", "{:?}", events(&a));
+    assert_eq!(a.summary.status, RunStatus::Success, "{:?}", events(&a));
     assert_eq!(events(&a), events(&b));
 }

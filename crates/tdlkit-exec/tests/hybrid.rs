@@ -18,6 +18,7 @@ use common::supervise;
 use tdlkit_exec::{
     AgentConfig, Executor, HybridMove, HybridState, RunConfig, RunResult, Supervisor,
 };
+use tdlkit_ir::RunStatus;
 use tdlkit_lang::compile::compile_by_status;
 use tdlkit_lang::testing::{random_process, Rng, RSU};
 use tdlkit_lang::{CompileOptions, Instance, Program};
@@ -543,7 +544,7 @@ fn hundred_way_parallel_does_not_compile_but_runs_hybrid() {
     assert!(sup.is_hybrid());
     assert_eq!(sup.instances().len(), 100);
     let r = run_with(sup, "grasp-lab.toml", 7, "labmate", &["self"]);
-    assert_eq!(r.summary.status, "success", "{:?}", r.summary);
+    assert_eq!(r.summary.status, RunStatus::Success, "{:?}", r.summary);
     let starts = r
         .trace
         .iter()

@@ -6,6 +6,7 @@
 use std::path::PathBuf;
 
 use tdlkit_exec::{run_builtin, AgentConfig, RunConfig, RunResult};
+use tdlkit_ir::RunStatus;
 use tdlkit_lang::{CompileOptions, Program};
 use tdlkit_sim::{platform, World};
 
@@ -40,7 +41,7 @@ fn campaign(task: &str, world: &str, platform_name: &str, seeds: &[u64]) -> (usi
     let mut failures = Vec::new();
     for &seed in seeds {
         let r = run(task, world, platform_name, seed);
-        if r.summary.status == "success" && r.summary.goal_reached {
+        if r.summary.status == RunStatus::Success && r.summary.goal_reached {
             ok += 1;
         } else {
             let note = r
@@ -104,7 +105,7 @@ fn a_goal_inside_an_obstacle_still_fails_with_goal_in_obstacle() {
         ..RunConfig::default()
     };
     let r = run_builtin(compiled, world, config).unwrap();
-    assert_eq!(r.summary.status, "failure", "{:?}", r.summary);
+    assert_eq!(r.summary.status, RunStatus::Failure, "{:?}", r.summary);
     assert_eq!(
         r.summary.failure_event.as_deref(),
         Some("GoTo1.goal_in_obstacle"),

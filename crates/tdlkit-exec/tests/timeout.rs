@@ -7,6 +7,7 @@
 use std::path::PathBuf;
 
 use tdlkit_exec::{run_builtin, AgentConfig, RunConfig, RunResult};
+use tdlkit_ir::RunStatus;
 use tdlkit_lang::{CompileOptions, Program};
 use tdlkit_sim::{platform, World};
 
@@ -46,7 +47,7 @@ fn time_of(r: &RunResult, event: &str) -> Option<f64> {
 #[test]
 fn a_behaviour_that_ends_in_time_is_not_failed_by_its_timeout() {
     let r = run("Wait(2) # Timeout(5)", 1);
-    assert_eq!(r.summary.status, "success");
+    assert_eq!(r.summary.status, RunStatus::Success);
     assert!(time_of(&r, "Timeout1.timed_out").is_none());
     let done = time_of(&r, "Wait1.done").expect("Wait ended");
     assert!((done - 2.0).abs() < 0.11, "{done}");
@@ -55,7 +56,7 @@ fn a_behaviour_that_ends_in_time_is_not_failed_by_its_timeout() {
 #[test]
 fn a_behaviour_that_overruns_fails_by_its_timeout() {
     let r = run("Wait(8) # Timeout(3)", 1);
-    assert_eq!(r.summary.status, "failure");
+    assert_eq!(r.summary.status, RunStatus::Failure);
     assert_eq!(
         r.summary.failure_event.as_deref(),
         Some("Timeout1.timed_out")
@@ -71,7 +72,7 @@ fn a_timeout_interrupts_a_moving_robot_and_the_fallback_takes_over() {
     // GoTo to the world's goal takes longer than 2 s: the timeout fails it, and `?` runs
     // the fallback, which succeeds.
     let r = run("(GoTo(goal) # Timeout(2)) ? Wait(1)", 3);
-    assert_eq!(r.summary.status, "success", "{:?}", r.summary);
+    assert_eq!(r.summary.status, RunStatus::Success, "{:?}", r.summary);
     let t = time_of(&r, "Timeout1.timed_out").expect("timed out");
     assert!((t - 2.0).abs() < 0.11, "{t}");
     assert!(time_of(&r, "GoTo1.at_goal").is_none());
@@ -84,7 +85,7 @@ fn a_timeout_interrupts_a_moving_robot_and_the_fallback_takes_over() {
 #[test]
 fn a_bad_duration_fails_with_timeout_failed() {
     let r = run("Timeout(-1)", 1);
-    assert_eq!(r.summary.status, "failure");
+    assert_eq!(r.summary.status, RunStatus::Failure);
     assert_eq!(
         r.summary.failure_event.as_deref(),
         Some("Timeout1.timeout_failed")

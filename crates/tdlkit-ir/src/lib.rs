@@ -15,10 +15,12 @@
 
 pub mod hybrid;
 pub mod span;
+pub mod status;
 pub mod task;
 
 pub use hybrid::{Hybrid, HybridNode, Part};
 pub use span::{FileId, Span};
+pub use status::RunStatus;
 pub use task::{
     describe_active, quote, Active, Arg, Compiled, Instance, Move, ProcessEvent, ProcessModel,
     Provenance,

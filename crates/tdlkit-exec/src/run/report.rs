@@ -4,6 +4,7 @@
 //! events last) are in `Executor::step_world`.
 
 use tdlkit_automata::Status;
+use tdlkit_ir::RunStatus;
 use tdlkit_sim::{Step, Value};
 
 use super::{Executor, Fault, Kind, Refusal};
@@ -41,7 +42,7 @@ impl Executor {
                 let name = format!("{}.error", self.sup.instances()[i as usize].name);
                 self.failure_event = Some(name.clone());
                 self.record_named(name, Kind::Unexpected, Some(i), Some(note));
-                self.ended = Some("failure".into());
+                self.ended = Some(RunStatus::Failure);
             }
         }
     }
@@ -89,7 +90,7 @@ impl Executor {
                 };
                 self.record_named(name, Kind::Unexpected, Some(i), step.note.clone());
                 if self.config.strict {
-                    self.ended = Some("failure".into());
+                    self.ended = Some(RunStatus::Failure);
                     return false;
                 }
             }
