@@ -41,11 +41,11 @@ import py_trees
 
 import tdlkit
 from _sections import replace_section
-from tdlkit import _core
+from tdlkit import _core, data
 
 ROOT = Path(__file__).resolve().parent.parent
 NETWORK = ROOT / "bench" / "network.tdl"
-WORLD = ROOT / "worlds" / "grasp-lab.toml"
+WORLD = data.worlds_dir() / "grasp-lab.toml"
 BEGIN, END = "<!-- exec -->", "<!-- /exec -->"
 LEAVES = 100
 

@@ -51,7 +51,7 @@ def main(argv: list[str] | None = None) -> int:
         "--",
         str(args.steps),
     ]
-    profile = ROOT / "python" / "tdlkit" / "profiles" / "hw1996.toml"
+    profile = ROOT / "python" / "tdlkit" / "data" / "profiles" / "hw1996.toml"
     rows = []
     for extra, what, target in [
         ([], "idealised ring: all cones every step", "≥ 100,000 steps/s per core"),

@@ -29,6 +29,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "bench"))
 
 from _sections import replace_section  # noqa: E402
+from tdlkit import data  # noqa: E402
 from tdlkit import experiment as X  # noqa: E402
 
 SERIES = ("series1", "series2", "series3")
@@ -207,8 +208,8 @@ SENSITIVITY: list[tuple[str, str, dict[str, str]]] = [
 
 def door_fp_series(out: Path, lo: float, hi: float) -> Path:
     """series3 with the door detector's false-positive rate drawn in [lo, hi]."""
-    src = (ROOT / "experiments" / "series3.toml").read_text(encoding="utf-8")
-    src = src.replace('"../examples/campaigns.tdl"', f'"{ROOT / "examples" / "campaigns.tdl"}"')
+    src = (data.series_dir() / "series3.toml").read_text(encoding="utf-8")
+    src = src.replace('"campaigns.tdl"', f'"{data.series_dir() / "campaigns.tdl"}"')
     src = re.sub(r"door_false_positive = \[[^\]]*\]", f"door_false_positive = [{lo}, {hi}]", src)
     out.mkdir(parents=True, exist_ok=True)
     p = out / f"series3-fp-{lo}-{hi}.toml"

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
+from tdlkit import data
 from tdlkit import experiment as X
 from tdlkit.cli import main
 
@@ -132,10 +133,10 @@ def test_resume_after_a_kill_runs_only_what_is_missing(tmp_path: Path) -> None:
 
 
 def test_occupied_goals_never_count_as_success(tmp_path: Path) -> None:
-    src = (ROOT / "experiments" / "series2.toml").read_text()
+    src = (data.series_dir() / "series2.toml").read_text()
     src = src.replace(
-        'task_file = "../examples/campaigns.tdl"',
-        f'task_file = "{ROOT / "examples" / "campaigns.tdl"}"',
+        'task_file = "campaigns.tdl"',
+        f'task_file = "{data.series_dir() / "campaigns.tdl"}"',
     )
     src = src.replace("goal_occupied = 0.2", "goal_occupied = 1.0")
     f = tmp_path / "occupied.toml"
@@ -164,10 +165,10 @@ def test_cli_experiment_reports_and_refuses_bad_input(tmp_path: Path) -> None:
 
 
 def test_series_and_preset_params_reach_the_behaviours(tmp_path: Path) -> None:
-    src = (ROOT / "experiments" / "explore.toml").read_text()
+    src = (data.series_dir() / "explore.toml").read_text()
     src = src.replace(
-        'task_file = "../examples/campaigns.tdl"',
-        f'task_file = "{ROOT / "examples" / "campaigns.tdl"}"',
+        'task_file = "campaigns.tdl"',
+        f'task_file = "{data.series_dir() / "campaigns.tdl"}"',
     )
     src = src.replace(
         '[presets.improved]\ntask = "Wander"',
@@ -213,7 +214,7 @@ def test_series_fields_of_the_wrong_type_are_clear_errors(
     tmp_path: Path, old: str, new: str, field: str
 ) -> None:
     # Found by tests/test_fuzz_readers.py: these raised TypeError or ValueError tracebacks.
-    src = (ROOT / "experiments" / "series2.toml").read_text()
+    src = (data.series_dir() / "series2.toml").read_text()
     assert old in src
     f = tmp_path / "bad.toml"
     f.write_text(src.replace(old, new, 1))

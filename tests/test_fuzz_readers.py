@@ -18,7 +18,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import tdlkit
-from tdlkit import _core
+from tdlkit import _core, data
 from tdlkit import automata as A
 from tdlkit.btcpp import import_tree
 from tdlkit.errors import AutomatonFormatError, BehaviorTreeError, TdlkitError, WorldError
@@ -90,13 +90,13 @@ def _write(tmp: Path, name: str, text: str) -> Path:
     return p
 
 
-WORLD = (ROOT / "worlds" / "aalborg-d1.toml").read_text()
+WORLD = (data.worlds_dir() / "aalborg-d1.toml").read_text()
 SERIES = (
-    (ROOT / "experiments" / "series2.toml")
+    (data.series_dir() / "series2.toml")
     .read_text()
     .replace(
-        'task_file = "../examples/campaigns.tdl"',
-        f'task_file = "{ROOT / "examples" / "campaigns.tdl"}"',
+        'task_file = "campaigns.tdl"',
+        f'task_file = "{data.series_dir() / "campaigns.tdl"}"',
     )
 )
 PAPER = (ROOT / "examples" / "paper.tdl").read_text()

@@ -16,6 +16,8 @@ from pathlib import Path
 
 import pytest
 
+from tdlkit import data
+
 ROOT = Path(__file__).resolve().parent.parent
 TDL = [sys.executable, "-m", "tdlkit.cli"]
 
@@ -388,7 +390,7 @@ def campaign(tmp_path: Path) -> Path:
     d = tmp_path / "mine"
     d.mkdir()
     write(d, "task.tdl", "Agent := Init ; (Bumper # (Plan<goal> ; (GoTo(goal) # Detect)));\n")
-    (d / "room.toml").write_text((ROOT / "worlds" / "grasp-lab.toml").read_text())
+    (d / "room.toml").write_text((data.worlds_dir() / "grasp-lab.toml").read_text())
     write(d, "series.toml", SERIES)
     return tmp_path
 
@@ -504,7 +506,7 @@ def test_runs_meant_to_fail_are_counted_apart_from_failures(campaign: Path) -> N
 
 
 def test_world_file_typos_are_errors(tmp_path: Path) -> None:
-    src = (ROOT / "worlds" / "grasp-lab.toml").read_text()
+    src = (data.worlds_dir() / "grasp-lab.toml").read_text()
     write(tmp_path, "go.tdl", "Go := Init;\n")
     typo = src.replace("closed = true", "closed = true\nclosd = 1", 1)
     (tmp_path / "w.toml").write_text(typo)

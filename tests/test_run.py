@@ -12,6 +12,7 @@ from click.testing import CliRunner
 
 import tdlkit
 from tdlkit import automata as A
+from tdlkit import data
 from tdlkit.behaviour import Behaviour, Observation, Step
 from tdlkit.cli import main
 from tdlkit.errors import RunError, TdlCheckError, WorldError
@@ -245,7 +246,7 @@ def test_run_trace_events_are_compile_json_names() -> None:
 def test_follow_me_b_follows_a_to_the_goal(seed: int) -> None:
     # `Follow_B(agent_A)`: the paper names the leader `agent_A`; B must find A and keep
     # behind it until A's GoTo ends the disabling composition.
-    campaigns = ROOT / "examples" / "campaigns.tdl"
+    campaigns = data.series_dir() / "campaigns.tdl"
     r = run(
         campaigns, "FollowMe", world="grasp-lab", platform="labmate", seed=seed, goal=(0.0, -2.0)
     )
@@ -268,7 +269,7 @@ def test_follow_me_b_follows_a_to_the_goal(seed: int) -> None:
 
 def test_behaviour_options_are_run_parameters() -> None:
     # `--param Explore.distance=2` is the named option `distance` of every Explore.
-    campaigns = ROOT / "examples" / "campaigns.tdl"
+    campaigns = data.series_dir() / "campaigns.tdl"
     default = run(campaigns, "Wander", world="grasp-lab", platform="labmate", seed=4)
     short = run(
         campaigns,
@@ -308,7 +309,7 @@ def test_a_hundred_parallel_waits_run_hybrid_tick_by_tick() -> None:
     with pytest.raises(TdlCheckError):
         prog.task("Many").compile(max_states=100_000)
     runner = tdlkit._core.Runner(
-        prog._inner, "Many", str(ROOT / "worlds" / "grasp-lab.toml"), "labmate"
+        prog._inner, "Many", str(data.worlds_dir() / "grasp-lab.toml"), "labmate"
     )
     assert runner.hybrid
     ticks = 0
@@ -376,7 +377,7 @@ def test_max_copies_is_the_run_time_limit_of_async_recurrence(tmp_path: Path) ->
     runner = tdlkit._core.Runner(
         tdlkit.load(src)._inner,
         "Spawn",
-        str(ROOT / "worlds" / "grasp-lab.toml"),
+        str(data.worlds_dir() / "grasp-lab.toml"),
         "labmate",
         max_copies=32,
     )
@@ -393,7 +394,7 @@ def test_max_copies_is_the_run_time_limit_of_async_recurrence(tmp_path: Path) ->
     assert statuses == [("bound", False), ("timeout", True)]
     with pytest.raises(ValueError):
         tdlkit._core.Runner(
-            prog._inner, "Fan", str(ROOT / "worlds" / "grasp-lab.toml"), "labmate", max_copies=0
+            prog._inner, "Fan", str(data.worlds_dir() / "grasp-lab.toml"), "labmate", max_copies=0
         )
 
 

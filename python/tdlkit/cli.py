@@ -363,7 +363,9 @@ def _floats(text: str | None, n: tuple[int, ...], what: str) -> list[float] | No
 @main.command()
 @click.argument("file", type=click.Path(dir_okay=False))
 @click.option("--task", default=None)
-@click.option("--world", required=True, help="A world file or a name under worlds/.")
+@click.option(
+    "--world", required=True, help="A world file, or a world name (shipped: grasp-lab, aalborg-d1)."
+)
 @click.option("--platform", default="labmate", help="labmate or robuter.")
 @click.option("--seed", type=click.IntRange(0, 2**64 - 1), default=0)
 @click.option("--start", default=None, help="x,y,θ in metres and radians.")

@@ -37,7 +37,6 @@ from tdlkit.series import (
     profile_path,
 )
 
-ROOT = Path(__file__).resolve().parent.parent.parent
 FIELDS = [
     "run",
     "series",

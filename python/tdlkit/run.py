@@ -27,17 +27,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from tdlkit import _core
+from tdlkit import _core, data
 from tdlkit.automaton import Automaton, _write_text
 from tdlkit.behaviour import Behaviour, adapters
 from tdlkit.errors import RunError, RunInterrupted, TdlkitIOError, Terminated, WorldError
 from tdlkit.lang import Program, load
 
-ROOT = Path(__file__).resolve().parent.parent.parent
-
 
 def world_path(world: str | os.PathLike[str]) -> Path:
-    """A world file: a path, or the name of a world under ``$TDLKIT_WORLDS`` or ``worlds/``.
+    """A world file: a path, or the name of a world under ``$TDLKIT_WORLDS``, ``./worlds/``
+    or the worlds shipped in the package (:func:`tdlkit.data.worlds_dir`), in that order.
 
     Raises:
         WorldError: no such world (the message lists the known ones).
@@ -46,7 +45,7 @@ def world_path(world: str | os.PathLike[str]) -> Path:
     if p.is_file():
         return p
     dirs = [Path(d) for d in os.environ.get("TDLKIT_WORLDS", "").split(os.pathsep) if d]
-    dirs += [Path.cwd() / "worlds", ROOT / "worlds"]
+    dirs += [Path.cwd() / "worlds", data.worlds_dir()]
     for d in dirs:
         for candidate in (d / f"{world}.toml", d / str(world)):
             if candidate.is_file():

@@ -1,5 +1,6 @@
-"""Series files: the TOML format of an experiment series (``experiments/*.toml``; see
-``docs/experiments.md``), read into a checked :class:`Series`.
+"""Series files: the TOML format of an experiment series (the shipped ones are
+``tdlkit/data/series/*.toml``; see ``docs/experiments.md``), read into a checked
+:class:`Series`.
 
 Every key is known (a typo is an error with file:line:col, never an ignored setting), every
 value is checked with the field it belongs to, and paths (``task_file``, a ``world`` file)
@@ -15,13 +16,14 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from tdlkit import data
 from tdlkit.errors import TdlkitError
 
-ROOT = Path(__file__).resolve().parent.parent.parent
-SERIES_DIR = ROOT / "experiments"
+#: The series shipped with the package (``tdl experiment series1``) and their task file.
+SERIES_DIR = data.series_dir()
 BUILTIN_SERIES = ("series1", "series2", "series3", "explore", "follow", "march")
 #: Hardware profiles shipped with the package (``profile = "hw1996"``).
-PROFILES_DIR = Path(__file__).resolve().parent / "profiles"
+PROFILES_DIR = data.profiles_dir()
 
 
 class ExperimentError(TdlkitError, ValueError):
@@ -340,7 +342,7 @@ def _known_keys(doc: dict[str, Any], content: str, src: str) -> None:
 
 def _series_world(world: str, series_file: Path) -> str:
     """A series' ``world``: a path relative to the series file if there is such a file
-    (as ``task_file`` is), else a world name (``worlds/``, ``$TDLKIT_WORLDS``)."""
+    (as ``task_file`` is), else a world name (:func:`tdlkit.run.world_path` resolves it)."""
     beside = series_file.parent / world
     return str(beside.resolve()) if beside.is_file() else world
 

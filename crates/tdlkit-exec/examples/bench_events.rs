@@ -45,7 +45,7 @@ fn arg(name: &str, default: usize) -> usize {
 fn main() {
     let min_events = arg("--events", 2_000_000);
     let ticks = arg("--ticks", 2_000);
-    let campaigns = Program::load(root().join("examples/campaigns.tdl"));
+    let campaigns = Program::load(root().join("python/tdlkit/data/series/campaigns.tdl"));
     let network = Program::load(root().join("bench/network.tdl"));
     assert!(!campaigns.has_errors() && !network.has_errors());
     let cases: [(&Program, &str, bool, &str, &str); 5] = [

@@ -48,7 +48,7 @@ Fan := Burst<v> :: Wait(3);
 
 fn run(sup: tdlkit_exec::Supervisor, prog: &Program) -> RunResult {
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let world = World::load(root.join("worlds/grasp-lab.toml")).unwrap();
+    let world = World::load(root.join("python/tdlkit/data/worlds/grasp-lab.toml")).unwrap();
     let config = RunConfig {
         seed: 1,
         max_time: 30.0,

@@ -26,7 +26,7 @@ fn run(
         .compile(Some(task), &CompileOptions::default())
         .unwrap();
     let automaton = compiled.automaton.clone();
-    let world = World::load(root().join("worlds").join(world)).unwrap();
+    let world = World::load(root().join("python/tdlkit/data/worlds").join(world)).unwrap();
     let config = RunConfig {
         seed,
         max_time,
@@ -139,7 +139,7 @@ fn servo_needs_the_robuter() {
     let compiled = program
         .compile(Some("MultiRoom"), &CompileOptions::default())
         .unwrap();
-    let world = World::load(root().join("worlds/aalborg-d1.toml")).unwrap();
+    let world = World::load(root().join("python/tdlkit/data/worlds/aalborg-d1.toml")).unwrap();
     let config = RunConfig {
         agents: vec![AgentConfig {
             name: "self".into(),

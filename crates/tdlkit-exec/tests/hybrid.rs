@@ -123,7 +123,7 @@ fn tasks(prog: &Program) -> Vec<String> {
 fn hybrid_languages_equal_monolithic_on_every_example_task() {
     for file in [
         "examples/paper.tdl",
-        "examples/campaigns.tdl",
+        "python/tdlkit/data/series/campaigns.tdl",
         "examples/fallback.tdl",
     ] {
         let prog = Program::load(root().join(file));
@@ -154,7 +154,10 @@ fn with_copies(k: u32) -> CompileOptions {
 #[test]
 fn hybrid_async_rec_equals_monolithic_for_k_1_2_3_on_example_tasks() {
     let mut n = 0;
-    for file in ["examples/paper.tdl", "examples/campaigns.tdl"] {
+    for file in [
+        "examples/paper.tdl",
+        "python/tdlkit/data/series/campaigns.tdl",
+    ] {
         let prog = Program::load(root().join(file));
         for t in tasks(&prog).into_iter().filter(|t| has_async(&prog, t)) {
             n += 1;
@@ -414,7 +417,7 @@ fn run_with(
     platform_name: &str,
     agents: &[&str],
 ) -> RunResult {
-    let world = World::load(root().join("worlds").join(world)).unwrap();
+    let world = World::load(root().join("python/tdlkit/data/worlds").join(world)).unwrap();
     let config = config(&world, seed, platform_name, agents);
     let mut factory = |inst: &Instance| -> Result<Box<dyn Behaviour>, String> {
         tdlkit_sim::builtin(&inst.process).map_err(|e| e.to_string())
@@ -489,14 +492,14 @@ fn multiroom_runs_identically_hybrid_and_monolithic() {
 #[test]
 fn march_and_followme_run_identically_hybrid_and_monolithic() {
     same_runs(
-        "examples/campaigns.tdl",
+        "python/tdlkit/data/series/campaigns.tdl",
         "March",
         "grasp-lab.toml",
         "labmate",
         &["A", "B"],
     );
     same_runs(
-        "examples/campaigns.tdl",
+        "python/tdlkit/data/series/campaigns.tdl",
         "FollowMe",
         "grasp-lab.toml",
         "labmate",

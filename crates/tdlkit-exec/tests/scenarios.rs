@@ -19,7 +19,7 @@ fn run(task: &str, world: &str, platform_name: &str, seed: u64) -> RunResult {
     let compiled = program
         .compile(Some(task), &CompileOptions::default())
         .unwrap();
-    let world = World::load(root().join("worlds").join(world)).unwrap();
+    let world = World::load(root().join("python/tdlkit/data/worlds").join(world)).unwrap();
     let config = RunConfig {
         seed,
         goal: world.default_goal(),
@@ -89,7 +89,7 @@ fn a_goal_inside_an_obstacle_still_fails_with_goal_in_obstacle() {
     let compiled = program
         .compile(Some("Agent"), &CompileOptions::default())
         .unwrap();
-    let world = World::load(root().join("worlds/grasp-lab.toml")).unwrap();
+    let world = World::load(root().join("python/tdlkit/data/worlds/grasp-lab.toml")).unwrap();
     // The middle of the mid-room obstacle.
     let goal = tdlkit_sim::Vec2::new(0.25, -1.2);
     let config = RunConfig {

@@ -13,7 +13,10 @@ fn root() -> PathBuf {
 
 #[test]
 fn the_examples_run_on_their_compiled_automaton() {
-    for file in ["examples/paper.tdl", "examples/campaigns.tdl"] {
+    for file in [
+        "examples/paper.tdl",
+        "python/tdlkit/data/series/campaigns.tdl",
+    ] {
         let p = Program::load(root().join(file));
         assert!(!p.has_errors(), "{file}");
         for t in p.tasks() {

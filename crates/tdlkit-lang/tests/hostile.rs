@@ -216,6 +216,12 @@ fn examples() -> Vec<Vec<u8>> {
                 .collect()
         })
         .unwrap_or_default();
+    // The campaigns' tasks ship in the package, beside the series that run them.
+    let campaigns = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../python/tdlkit/data/series/campaigns.tdl"
+    );
+    v.push(std::fs::read(campaigns).expect("the campaigns' task file"));
     v.push(tdlkit_lang::prelude::SOURCE.as_bytes().to_vec());
     v
 }

@@ -13,7 +13,10 @@ fn main() {
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(200_000);
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../worlds/aalborg-d1.toml");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../python/tdlkit/data/worlds/aalborg-d1.toml"
+    );
     let world = World::load(path).unwrap_or_else(|e| panic!("{e}"));
     let segments = world.segments().len();
     let mut sim = Sim::new(world, 1);

@@ -15,7 +15,7 @@ use tdlkit_sim::{
 fn shipped() -> Profile {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../python/tdlkit/profiles/hw1996.toml"
+        "/../../python/tdlkit/data/profiles/hw1996.toml"
     );
     Profile::load(path).unwrap_or_else(|e| panic!("{e}"))
 }

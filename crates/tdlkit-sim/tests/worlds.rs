@@ -8,7 +8,10 @@ use tdlkit_sim::{plan_path, platform, Params, PlanConfig, Value, Vec2, World};
 #[test]
 fn every_world_file_loads() {
     for dir in [
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../../worlds"),
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../python/tdlkit/data/worlds"
+        ),
         concat!(env!("CARGO_MANIFEST_DIR"), "/tests/worlds"),
     ] {
         let mut n = 0;

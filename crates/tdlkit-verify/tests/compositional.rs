@@ -84,6 +84,8 @@ fn compositional_agrees_with_monolithic_on_every_example_task() {
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|x| x == "tdl"))
         .collect();
+    // The campaigns' tasks ship in the package, beside the series that run them.
+    files.push(root().join("python/tdlkit/data/series/campaigns.tdl"));
     files.sort();
     let mut blocking = 0;
     for f in files {

@@ -11,7 +11,7 @@ pub fn root() -> std::path::PathBuf {
     std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-/// An executor of `sup` on `plat` in `worlds/<world>`, seed 1, built-in behaviours, no
+/// An executor of `sup` on `plat` in the shipped `python/tdlkit/data/worlds/<world>`, seed 1, built-in behaviours, no
 /// samples.
 pub fn executor_with(
     prog: &Program,
@@ -20,7 +20,7 @@ pub fn executor_with(
     plat: &str,
     max_time: f64,
 ) -> Executor {
-    let world = World::load(root().join("worlds").join(world)).expect("world");
+    let world = World::load(root().join("python/tdlkit/data/worlds").join(world)).expect("world");
     let config = RunConfig {
         seed: 1,
         max_time,

@@ -8,7 +8,7 @@
 //! contact as an obstacle (`obst`: points on the front arc of the footprint, where the
 //! switch closed, so GoTo avoids what the detectors missed) and backs off `distance`
 //! metres; `retreated` then, or at once when there is no contact. It is not in the prelude:
-//! a task file declares its model (`examples/campaigns.tdl`).
+//! a task file declares its model (`python/tdlkit/data/series/campaigns.tdl`).
 
 use super::{Behaviour, BehaviourError, Observation, Params, Step, Value};
 use crate::geom::Vec2;

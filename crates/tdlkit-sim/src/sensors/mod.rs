@@ -480,7 +480,8 @@ mod culling_tests {
 
     #[test]
     fn the_culled_stereo_frame_is_the_unculled_one() {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../worlds");
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../python/tdlkit/data/worlds");
         let mut cfg = crate::platform::platform("labmate")
             .unwrap()
             .stereo

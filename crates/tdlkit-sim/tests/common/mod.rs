@@ -13,7 +13,10 @@ pub fn world(name: &str) -> World {
 }
 
 pub fn paper_world(name: &str) -> World {
-    let path = format!("{}/../../worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/../../python/tdlkit/data/worlds/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
     World::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
