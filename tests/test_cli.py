@@ -78,6 +78,37 @@ def test_compile_without_task_lists_the_tasks() -> None:
     assert "E0019" in r.output and "MultiRoom" in r.output
 
 
+def test_without_task_the_files_only_task_is_chosen_even_when_an_import_has_one(
+    tmp_path: Path,
+) -> None:
+    """Issue 10: one task importing a file with a task made `tdl compile` print an
+    AssertionError traceback (Python picked tasks by its own rule). The front end's rule:
+    the root file's only task; an import's tasks by name."""
+    (tmp_path / "lib.tdl").write_text("Helper := GoTo(goal) # Detect;\n")
+    main_file = tmp_path / "main.tdl"
+    main_file.write_text('import "lib.tdl";\nMain := Init ; (Bumper # Explore);\n')
+    r = run("compile", str(main_file))
+    assert r.exit_code == 0, r.output
+    assert "Explore1.start" in r.stdout and "GoTo" not in r.stdout
+    listing = run("compile", str(main_file), "--format", "text")
+    assert listing.stdout.startswith("task Main:"), listing.stdout
+    assert run("tree", str(main_file)).exit_code == 0
+    helper = run("compile", str(main_file), "--task", "Helper", "--format", "text")
+    assert helper.exit_code == 0 and helper.stdout.startswith("task Helper:"), helper.output
+    bare = tmp_path / "bare.tdl"
+    bare.write_text('import "lib.tdl";\n')
+    r = run("compile", str(bare))
+    assert r.exit_code == 1
+    assert "error[E0019]: `" in r.stderr and "defines no task" in r.stderr, r.stderr
+    assert "--task NAME`: Helper" in r.stderr, r.stderr
+    two = tmp_path / "two.tdl"
+    two.write_text('import "lib.tdl";\nA := Init;\nB := Explore;\n')
+    r = run("compile", str(two))
+    assert r.exit_code == 1
+    assert "defines several tasks" in r.stderr and f"{two}:2:1" in r.stderr, r.stderr
+    assert "one of: A, B" in r.stderr, r.stderr
+
+
 def test_compile_copies_change_the_bound(tmp_path: Path) -> None:
     sizes = []
     for k in ("1", "2"):
@@ -116,6 +147,30 @@ def test_compile_dot_and_text() -> None:
     r = run("compile", str(PAPER), "--task", "GoToDetect", "--format", "text")
     assert r.exit_code == 0
     assert "(initial)" in r.stdout and "GoTo1:" in r.stdout
+
+
+def test_compile_text_is_the_listing_of_the_automaton() -> None:
+    """`--format text` (rendered in Rust, `io::to_text`) lists exactly the supervisor: its
+    header counts, every state once with its live instances, every move in row order."""
+    import tdlkit
+
+    c = tdlkit.load(PAPER).task("Agent").compile()
+    a = c.automaton
+    expected = [
+        f"task Agent: {a.num_states} states, {a.num_transitions} transitions, "
+        f"{len(a.event_names)} events"
+    ]
+    moves: dict[int, list[str]] = {}
+    for s, e, t in a.transitions():
+        moves.setdefault(s, []).append(f"    -{e if e is not None else 'ε'}-> s{t}")
+    for s in range(a.num_states):
+        expected.append(f"s{s}{' (initial)' if s == a.initial else ''}: {c.describe_state(s)}")
+        expected += moves.get(s, [])
+    assert any(e is None for _s, e, _t in a.transitions()), "the listing shows ε moves"
+    r = run("compile", str(PAPER), "--task", "Agent", "--format", "text")
+    assert r.exit_code == 0
+    assert r.stdout == "\n".join(expected) + "\n"
+    assert c.to_text() == r.stdout
 
 
 def test_tree_prints_the_figure_6_shape() -> None:

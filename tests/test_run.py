@@ -440,3 +440,25 @@ def test_detect_keeps_reporting_while_servo_runs(seed: int) -> None:
         elif name == "self.obst" and inst.startswith("Detect"):
             heard += inst[len("Detect1") :] in servoing
     assert heard > 0, "no obst accepted from a Detect whose Servo runs"
+
+
+def test_the_default_goal_is_the_simulators_choice(tmp_path: Path) -> None:
+    """One home for the run's default goal (`World::default_goal`: the goal named
+    `default`, else the first): the geometry the campaign code reads and a run agree, also
+    when `default` is not the first goal."""
+    from tdlkit.run import world_geometry
+
+    src = (data.worlds_dir() / "grasp-lab.toml").read_text()
+    two = src.replace(
+        '[[goal]]\nname = "default"',
+        '[[goal]]\nname = "near"\nat = [0.0, -4.0]\n\n[[goal]]\nname = "default"',
+        1,
+    )
+    assert two != src
+    world = tmp_path / "two-goals.toml"
+    world.write_text(two)
+    geometry = world_geometry(world)
+    assert [g["name"] for g in geometry["goals"]] == ["near", "default"]
+    assert geometry["default_goal"] == [0.0, 4.0]
+    r = run(PAPER, "Agent", world=world, platform="labmate", seed=1, max_time=1.0)
+    assert r.goal == (0.0, 4.0)

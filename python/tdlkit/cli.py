@@ -146,23 +146,6 @@ def _compiled(path: str, task: str | None, copies: int, minimize: bool) -> lang.
         _report_tdl_error(exc)
 
 
-def _text_listing(c: lang.Compiled) -> str:
-    a = c.automaton
-    lines = [
-        f"task {c.task}: {a.num_states} states, {a.num_transitions} transitions, "
-        f"{len(a.event_names)} events",
-    ]
-    by_source: dict[int, list[tuple[str | None, int]]] = {}
-    for s, e, t in a.transitions():
-        by_source.setdefault(s, []).append((e, t))
-    for s in range(a.num_states):
-        mark = " (initial)" if s == a.initial else ""
-        lines.append(f"s{s}{mark}: {c.describe_state(s)}")
-        for e, t in by_source.get(s, []):
-            lines.append(f"    -{e if e is not None else 'ε'}-> s{t}")
-    return "\n".join(lines) + "\n"
-
-
 @main.command()
 @click.argument("file", type=click.Path(dir_okay=False))
 @click.option("--task", default=None, help="The task to compile (optional with one task).")
@@ -195,7 +178,7 @@ def compile(
         except TdlkitError as exc:
             _fail(str(exc))
     else:
-        text = _text_listing(c)
+        text = c.to_text()
     _emit(text, out)
 
 

@@ -196,7 +196,7 @@ def _compiled(task_file: str, task: str, copies: int) -> tuple[Any, Any]:
 def run_one(spec: RunSpec) -> dict[str, Any]:
     """Runs one campaign run and returns its row (a pure function of ``spec``)."""
     from tdlkit import _core
-    from tdlkit.run import Run, world_path
+    from tdlkit.run import Run, world_geometry, world_path
 
     t0 = time.perf_counter()
     s = spec.series
@@ -205,9 +205,10 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     d = draw(s, spec.seed)
     goal = None if s.no_goal else d.goal
     if goal is None and not s.no_goal:
-        geometry = json.loads(_core.world_geometry(str(wfile)))
-        goals = geometry["goals"]
-        goal = (float(goals[0]["at"][0]), float(goals[0]["at"][1])) if goals else None
+        # The world's default goal (the simulator decides which: `World::default_goal`),
+        # needed here to put the box of a goal-occupied run on it.
+        default = world_geometry(wfile)["default_goal"]
+        goal = (float(default[0]), float(default[1])) if default is not None else None
     keep = spec.keep is not None
     runner = _core.Runner(
         prog._inner,

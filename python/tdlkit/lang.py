@@ -88,6 +88,11 @@ class Compiled:
             return "(empty)"
         return self._inner.describe_state(state)
 
+    def to_text(self) -> str:
+        """The listing of ``tdl compile --format text``: a header, then every state with its
+        live instances and its moves (``ε`` for ε-moves)."""
+        return self._inner.listing()
+
     @property
     def has_provenance(self) -> bool:
         """Whether :meth:`active` can answer (False after minimisation)."""
@@ -151,20 +156,16 @@ class Program:
         return [Process(n, pre, params) for n, pre, params in self._inner.processes()]
 
     def task(self, name: str | None = None) -> Task:
-        """The task called ``name``, or the only task when ``name`` is None.
+        """The task called ``name`` (the file's or an import's), or, when ``name`` is None,
+        the only task of the file itself (its imports' tasks do not count). The front end
+        decides (``Program::select_task``), as it does for ``compile`` and runs.
 
         Raises:
-            TdlCheckError: no such task, or several tasks and no name.
+            TdlCheckError: no such task, or no name and the file has no task or several
+                (``E0019``, listing them).
         """
-        tasks = self.tasks
-        if name is None and len(tasks) == 1:
-            return tasks[0]
-        for t in tasks:
-            if t.name == name:
-                return t
-        # Let the front end word the error (it lists the tasks).
-        self._inner.tree(name, "text")
-        raise AssertionError("unreachable: the front end raises for a missing task")
+        chosen, params = self._inner.select_task(name)
+        return Task(self, chosen, params)
 
     @property
     def has_errors(self) -> bool:

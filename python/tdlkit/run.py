@@ -55,7 +55,8 @@ def world_path(world: str | os.PathLike[str]) -> Path:
 
 
 def world_geometry(world: str | os.PathLike[str]) -> dict[str, Any]:
-    """The geometry of a world (walls, doors, obstacles, starts, goals, bounds)."""
+    """The geometry of a world (walls, doors, obstacles, starts, goals, bounds) and its
+    ``default_goal`` (the goal a run drives to when none is given, or None)."""
     geometry: dict[str, Any] = json.loads(_core.world_geometry(str(world_path(world))))
     return geometry
 
@@ -276,6 +277,8 @@ def run(
             f"max_time and dt must be positive, got {max_time} and {dt}", field="max_time"
         )
     program = source if isinstance(source, Program) else load(source)
+    # The front end picks the task when none is named; the provenance records its choice.
+    task = program.task(task).name
     wpath = world_path(world)
     extra = [(name, plat, _pose(pose)) for name, (plat, pose) in (agents or {}).items()]
     g = (float(goal[0]), float(goal[1])) if goal is not None else None
@@ -317,7 +320,6 @@ def run(
         runner.interrupt()
     raw = json.loads(runner.finish())
     used_goal = raw.get("goal")
-    names = [t.name for t in program.tasks]
     summary = raw["summary"]
     summary["provenance"] = provenance(
         program, task, wpath, platform, seed, params, (start, goal, max_time, strict, copies)
@@ -331,7 +333,7 @@ def run(
         supervisor=[tuple(x) for x in raw["supervisor"]],
         world=str(wpath),
         goal=tuple(used_goal) if used_goal else None,
-        task=task or (names[0] if len(names) == 1 else None),
+        task=task,
     )
     if stopped is not None:
         import signal
@@ -359,9 +361,8 @@ def provenance(
         for name, text in program._inner.sources()
         if name != "<prelude>"
     }
-    names = [t.name for t in program.tasks]
     return {
-        "task": task or (names[0] if len(names) == 1 else None),
+        "task": task,
         "files": files,
         "world": str(world),
         "world_sha256": hashlib.sha256(world.read_bytes()).hexdigest(),

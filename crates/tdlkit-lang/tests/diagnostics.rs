@@ -254,6 +254,33 @@ fn e0019_no_such_task() {
     insta::assert_snapshot!("e0019", rendered(src, &p, &[e[0].clone(), e2[0].clone()]));
 }
 
+/// An import's tasks do not count when no task is named: the root file's only task is the
+/// one (issue 10: `tdl compile` used to fail there), and a root file without a task offers
+/// the imported ones by name.
+#[test]
+fn e0019_an_imports_tasks_do_not_count_without_a_name() {
+    let mut loader = MemLoader::default();
+    loader.files.insert(
+        PathBuf::from("lib.tdl"),
+        b"Helper := GoTo(goal) # Detect;".to_vec(),
+    );
+    let main = "import \"lib.tdl\";\nMain := Init ; (Bumper # Explore);";
+    let p = Program::from_bytes_with(main.as_bytes(), "main.tdl", &mut loader.clone());
+    assert!(!p.has_errors(), "{}", rendered(main, &p, &[]));
+    assert_eq!(p.select_task(None).unwrap().name, "Main");
+    assert_eq!(p.select_task(Some("Helper")).unwrap().name, "Helper");
+    assert_eq!(
+        p.compile(None, &CompileOptions::default()).unwrap().task,
+        "Main"
+    );
+    let bare = "import \"lib.tdl\";";
+    let p = Program::from_bytes_with(bare.as_bytes(), "main.tdl", &mut loader);
+    let e = p.select_task(None).unwrap_err();
+    assert_eq!(e.code, codes::NO_SUCH_TASK);
+    assert!(e.help.as_deref().unwrap().contains("Helper"), "{e:?}");
+    insta::assert_snapshot!("e0019_import", rendered(bare, &p, &[e]));
+}
+
 #[test]
 fn e0020_too_large() {
     let p = program(b"A := GoTo || Detect || Explore || Follow(x);");

@@ -617,6 +617,8 @@ pub(crate) fn world_geometry(py: Python<'_>, path: &str) -> PyResult<String> {
         "bounds": [b.min.x, b.min.y, b.max.x, b.max.y],
         "walls": walls, "doors": doors, "obstacles": obstacles,
         "starts": starts, "goals": goals,
+        // The goal a run drives to when none is given: the simulator's rule, one home.
+        "default_goal": w.default_goal().map(|g| [g.x, g.y]),
     });
     Ok(out.to_string())
 }

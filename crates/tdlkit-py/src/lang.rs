@@ -120,6 +120,16 @@ impl PyProgram {
             .collect()
     }
 
+    /// `(name, params)` of the task called `name`, or of the root file's only task: the
+    /// front end's rule (`Program::select_task`), so Python never picks a task itself.
+    #[pyo3(signature = (name=None))]
+    fn select_task(&self, py: Python<'_>, name: Option<String>) -> PyResult<(String, Vec<String>)> {
+        self.inner
+            .select_task(name.as_deref())
+            .map(|t| (t.name.clone(), t.params.clone()))
+            .map_err(|d| diagnostics_error(py, &[d], self.inner.sources()))
+    }
+
     /// `(name, from_prelude, params)` of every process in scope.
     fn processes(&self) -> Vec<(String, bool, Vec<String>)> {
         self.inner
@@ -262,6 +272,17 @@ impl PyCompiled {
 
     fn has_provenance(&self) -> bool {
         self.inner.has_provenance()
+    }
+
+    /// The listing of `tdl compile --format text`: the supervisor's states, each described
+    /// by its live instances, and their moves (`tdlkit_automata::io::to_text`).
+    fn listing(&self, py: Python<'_>) -> String {
+        let c = &self.inner;
+        py.allow_threads(|| {
+            tdlkit_automata::io::to_text(&c.automaton, &format!("task {}", c.task), |s| {
+                c.describe_state(s)
+            })
+        })
     }
 
     fn describe_state(&self, state: u32) -> String {

@@ -9,11 +9,14 @@
 //! * [`to_gen`] / [`from_gen`]: libFAUDES `Generator` and `System` files; keeps names,
 //!   controllability and marking, drops TDL metadata and statuses, cannot hold ε.
 //! * [`to_dot`]: a drawing, write-only.
+//! * [`to_text`]: a listing of states and moves for a terminal, write-only.
 
 mod dot;
 mod faudes;
 mod json;
+mod text;
 
 pub use dot::to_dot;
 pub use faudes::{from_gen, to_gen};
 pub use json::{from_json, from_json_with, to_json};
+pub use text::to_text;

@@ -327,41 +327,62 @@ impl Program {
         None
     }
 
-    /// Picks the task to compile: `name`, or the only task of the root file.
+    /// Picks the task to compile: `name` (the root file's or an import's), or the only task
+    /// of the root file. This is the one home of the rule: the compiler, the executor and
+    /// the Python API all ask here.
     ///
     /// # Errors
-    /// `E0019` if `name` is not a task, or if it is `None` and the root file does not hold
-    /// exactly one task (the message lists them).
+    /// `E0019` if `name` is not a task (the help lists every task), or if it is `None` and
+    /// the root file does not hold exactly one task (labelled at each of them; an import's
+    /// tasks are offered by name).
     pub fn select_task(&self, name: Option<&str>) -> Result<&TaskDef, Diagnostic> {
-        match name {
-            Some(n) => self.task(n).ok_or_else(|| {
+        if let Some(n) = name {
+            return self.task(n).ok_or_else(|| {
                 Diagnostic::error(codes::NO_SUCH_TASK, format!("no task named `{n}`"))
-                    .with_help(format!("the tasks are: {}", self.task_list()))
-            }),
-            None => {
-                let root: Vec<&TaskDef> =
-                    self.tasks.iter().filter(|t| t.file == self.root).collect();
-                match root.as_slice() {
-                    [t] => Ok(t),
-                    [] => Err(
-                        Diagnostic::error(codes::NO_SUCH_TASK, "the file defines no task")
-                            .with_help("define one with `Name := expr;`"),
-                    ),
-                    _ => Err(Diagnostic::error(
-                        codes::NO_SUCH_TASK,
-                        "the file defines several tasks; name one",
+                    .with_help(format!("the tasks are: {}", self.task_list(|_| true)))
+            });
+        }
+        let root: Vec<&TaskDef> = self.tasks.iter().filter(|t| t.file == self.root).collect();
+        let file = self.sources.file(self.root).name();
+        match root.as_slice() {
+            [t] => Ok(t),
+            [] => {
+                let help = if self.tasks.is_empty() {
+                    "define one with `Name := expr;`".to_owned()
+                } else {
+                    format!(
+                        "define one with `Name := expr;`, or name an imported one with \
+                         `--task NAME`: {}",
+                        self.task_list(|t| t.file != self.root)
                     )
-                    .with_help(format!("pass `--task NAME`, one of: {}", self.task_list()))),
+                };
+                Err(
+                    Diagnostic::error(codes::NO_SUCH_TASK, format!("`{file}` defines no task"))
+                        .with_help(help),
+                )
+            }
+            [first, rest @ ..] => {
+                let mut d = Diagnostic::error(
+                    codes::NO_SUCH_TASK,
+                    format!("`{file}` defines several tasks; name one"),
+                )
+                .with_label(first.file, first.span, "a task");
+                for t in rest {
+                    d = d.with_secondary(t.file, t.span, "another task");
                 }
+                Err(d.with_help(format!(
+                    "pass `--task NAME`, one of: {}",
+                    self.task_list(|t| t.file == self.root)
+                )))
             }
         }
     }
 
-    fn task_list(&self) -> String {
+    fn task_list(&self, keep: impl Fn(&TaskDef) -> bool) -> String {
         let v: Vec<&str> = self
             .tasks
             .iter()
-            .filter(|t| t.file == self.root)
+            .filter(|t| keep(t))
             .map(|t| t.name.as_str())
             .collect();
         if v.is_empty() {
