@@ -1,6 +1,14 @@
 //! Declarations: properties (with their formulas), processes, and leaf arguments.
 
-use super::*;
+use super::{PResult, Parser, DECL_KEYWORDS, MAX_DEPTH};
+use crate::ast::{
+    Arg, ArgKind, Atom, Decl, DeclKind, EventClass, Formula, FormulaKind, Ident, Order, Param,
+    Process, PropBody, Property,
+};
+use crate::diag::{codes, Diagnostic};
+use crate::lexer::{ident_text, string_value};
+use crate::span::Span;
+use crate::token::TokenKind;
 
 impl Parser<'_> {
     // ---- properties ---------------------------------------------------------------------

@@ -1,7 +1,12 @@
 //! Task expressions: the operator chains by precedence (SPEC §2), binders, groups, leaves,
 //! and the error recovery that skips a broken operand.
 
-use super::*;
+use super::{Parser, MAX_DEPTH};
+use crate::ast::{BinOp, BindOp, Expr, ExprKind, Ident, Leaf};
+use crate::diag::codes;
+use crate::lexer::ident_text;
+use crate::span::Span;
+use crate::token::TokenKind;
 
 impl Parser<'_> {
     // ---- expressions --------------------------------------------------------------------

@@ -10,6 +10,12 @@
 //! resolves to process `GoTo` on agent `A` when `GoTo` is a process (or task) and `GoTo_A`
 //! is not (the longest known prefix before an `_` wins).
 //!
+//! The checks live in child modules, each importing what it uses by name: `process`
+//! (process declarations), `tasks` (task bodies), `properties` (`property` declarations,
+//! into [`crate::props`]'s types; `props` does not depend on this module). Task selection
+//! ([`Program::select_task`]) is the one rule every consumer (compiler, executor, Python)
+//! asks.
+//!
 //! # Complexity
 //! Checking is `O(n + P·(S + T))` for `n` source bytes and `P` processes of `S` states and
 //! `T` transitions; recursion between tasks is found by an iterative depth-first search.
@@ -17,9 +23,8 @@
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
-use crate::ast::{self, ArgKind, BinOp, DeclKind, EventClass, Expr, ExprKind, Item, Leaf};
+use crate::ast::{self, Expr, Item};
 use crate::diag::{codes, Diagnostic};
-use crate::fmt::expr_to_string;
 use crate::lexer;
 use crate::parser::{self, Parsed};
 use crate::prelude;
@@ -567,7 +572,7 @@ impl Program {
                 }
             }
         }
-        self.properties = crate::props::check_properties(self, &property_asts, &mut diags);
+        self.properties = properties::check_properties(self, &property_asts, &mut diags);
         self.check_recursion(&edges, &mut diags);
         self.check_event_scopes(&used_processes, &mut diags);
         // Stable order: by file, position; errors before warnings on ties.
@@ -831,6 +836,7 @@ fn normalise(p: &Path) -> PathBuf {
 }
 
 mod process;
+mod properties;
 mod tasks;
 
 use process::build_process;

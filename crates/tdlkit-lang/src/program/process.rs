@@ -1,7 +1,14 @@
 //! Checking a `process` declaration into a [`ProcessDef`]: states, events and their
 //! classes, statuses, reachability; every defect a diagnostic.
 
-use super::*;
+use std::collections::HashMap;
+
+use tdlkit_automata::{Scope, Status};
+
+use super::{EventDecl, ParamInfo, ProcessDef};
+use crate::ast::{self, DeclKind, EventClass};
+use crate::diag::{codes, Diagnostic};
+use crate::span::{FileId, Span};
 
 pub(super) fn build_process(
     file: FileId,

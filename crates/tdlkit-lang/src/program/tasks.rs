@@ -1,7 +1,14 @@
 //! Checking task bodies: every leaf resolved to a process or task (agent subscripts,
 //! arguments, binder variables), free parameters collected, near-miss names suggested.
 
-use super::*;
+use std::collections::HashSet;
+
+use super::{Program, Resolved};
+use crate::ast::{ArgKind, BinOp, Expr, ExprKind, Leaf};
+use crate::diag::{codes, Diagnostic};
+use crate::fmt::expr_to_string;
+use crate::prelude;
+use crate::span::{FileId, Span};
 
 /// Walks a task body: resolves leaves, checks arity, tracks binder scopes.
 pub(super) struct Walker<'a> {
