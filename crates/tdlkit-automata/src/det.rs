@@ -64,8 +64,22 @@ fn subset_flags(a: &Automaton, set: &[u32]) -> u8 {
 /// # Errors
 /// More subsets than `config.max_states`.
 pub fn determinize_with(a: &Automaton, config: &Config) -> Result<Automaton, Error> {
+    determinize_subsets_with(a, config).map(|(d, _)| d)
+}
+
+/// [`determinize_with`], also returning each subset state's members (states of `a`,
+/// sorted; the ε-closed set the state stands for), for callers that map results back to
+/// `a`'s states (the verifier names a synthesised supervisor's states by the compiled
+/// states behind them).
+///
+/// # Errors
+/// More subsets than `config.max_states`.
+pub fn determinize_subsets_with(
+    a: &Automaton,
+    config: &Config,
+) -> Result<(Automaton, Vec<Vec<u32>>), Error> {
     let Some(init) = a.initial() else {
-        return Ok(Automaton::empty(a.alphabet().clone()));
+        return Ok((Automaton::empty(a.alphabet().clone()), Vec::new()));
     };
     let closures = epsilon_closures(a);
     let ne = a.alphabet().len();
@@ -133,13 +147,14 @@ pub fn determinize_with(a: &Automaton, config: &Config) -> Result<Automaton, Err
         offsets.push(edges.len() as u32);
         s += 1;
     }
-    Ok(from_sorted_rows(
+    let d = from_sorted_rows(
         a.alphabet().clone(),
         Some(StateId(0)),
         offsets,
         edges,
         flags,
-    ))
+    );
+    Ok((d, sets))
 }
 
 /// [`determinize_with`] under the default [`Config`] (always rebuilds: the result is the

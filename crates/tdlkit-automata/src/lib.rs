@@ -46,7 +46,8 @@ pub use compositional::{
     is_nonblocking_compositional, CompositionalStats, ConflictCheck, ConflictWitness,
 };
 pub use det::{
-    determinize, determinize_with, epsilon_closures, inverse_project, project, project_with,
+    determinize, determinize_subsets_with, determinize_with, epsilon_closures, inverse_project,
+    project, project_with,
 };
 pub use error::{Error, ErrorKind};
 pub use event::{Alphabet, EventId, EventInfo, Scope};

@@ -202,87 +202,18 @@ pub(crate) struct Plant {
     pub members: Vec<Vec<u32>>,
 }
 
-fn closure(a: &Automaton, set: &mut Vec<u32>) {
-    let mut i = 0;
-    while i < set.len() {
-        let q = StateId(set[i]);
-        i += 1;
-        for e in a.successors(q, EventId::EPSILON) {
-            if !set.contains(&e.target.0) {
-                set.push(e.target.0);
-            }
-        }
-    }
-    set.sort_unstable();
-}
-
-/// Subset construction of the compiled automaton, keeping the members.
+/// The subset construction of the compiled automaton (the engine's, keeping the members).
 pub(crate) fn determinise(a: &Automaton, max_states: usize) -> Result<Plant, Diagnostic> {
-    let mut b = AutomatonBuilder::new(a.alphabet().clone());
-    let mut members: Vec<Vec<u32>> = Vec::new();
-    let Some(init) = a.initial() else {
-        return Ok(Plant {
-            d: b.build().expect("empty"),
-            members,
-        });
-    };
-    let mut index: HashMap<Vec<u32>, u32> = HashMap::new();
-    let mut first = vec![init.0];
-    closure(a, &mut first);
-    index.insert(first.clone(), 0);
-    members.push(first);
-    b.add_state();
-    b.set_initial(StateId(0));
-    let mut i = 0;
-    while i < members.len() {
-        let set = members[i].clone();
-        let mut by_event: BTreeMap<EventId, Vec<u32>> = BTreeMap::new();
-        for &q in &set {
-            for e in a.edges(StateId(q)) {
-                if !e.event.is_epsilon() {
-                    by_event.entry(e.event).or_default().push(e.target.0);
-                }
-            }
-        }
-        for (ev, mut targets) in by_event {
-            targets.sort_unstable();
-            targets.dedup();
-            closure(a, &mut targets);
-            targets.dedup();
-            let id = match index.get(&targets) {
-                Some(&id) => id,
-                None => {
-                    let id = members.len() as u32;
-                    if members.len() >= max_states {
-                        return Err(Diagnostic::error(
-                            tdlkit_lang::diag::codes::TOO_LARGE,
-                            format!("the determinised task exceeds {max_states} states"),
-                        )
-                        .with_help("lower `--copies`"));
-                    }
-                    index.insert(targets.clone(), id);
-                    members.push(targets);
-                    b.add_state();
-                    id
-                }
-            };
-            b.add_transition(StateId(i as u32), ev, StateId(id));
-        }
-        i += 1;
-    }
-    for (i, set) in members.iter().enumerate() {
-        let sts: Vec<Status> = set.iter().filter_map(|&q| a.status(StateId(q))).collect();
-        let st = [Status::Success, Status::Failure, Status::Bound]
-            .into_iter()
-            .find(|s| sts.contains(s));
-        if let Some(st) = st {
-            b.set_status(StateId(i as u32), st);
-        }
-    }
-    Ok(Plant {
-        d: b.build().expect("ids are in range"),
-        members,
-    })
+    let config = Config { max_states };
+    // Its one error is the state limit.
+    let (d, members) = tdlkit_automata::determinize_subsets_with(a, &config).map_err(|_| {
+        Diagnostic::error(
+            tdlkit_lang::diag::codes::TOO_LARGE,
+            format!("the determinised task exceeds {max_states} states"),
+        )
+        .with_help("lower `--copies`")
+    })?;
+    Ok(Plant { d, members })
 }
 
 fn alphabet_of(plant: &Automaton, set: &EventSet) -> (Alphabet, Vec<Option<EventId>>) {
