@@ -12,6 +12,7 @@ from click.testing import CliRunner
 
 import tdlkit
 from tdlkit import automata as A
+from tdlkit import data
 from tdlkit.behaviour import Behaviour, Observation, Step
 from tdlkit.cli import main
 from tdlkit.errors import RunError, TdlCheckError, WorldError
@@ -245,7 +246,7 @@ def test_run_trace_events_are_compile_json_names() -> None:
 def test_follow_me_b_follows_a_to_the_goal(seed: int) -> None:
     # `Follow_B(agent_A)`: the paper names the leader `agent_A`; B must find A and keep
     # behind it until A's GoTo ends the disabling composition.
-    campaigns = ROOT / "examples" / "campaigns.tdl"
+    campaigns = data.series_dir() / "campaigns.tdl"
     r = run(
         campaigns, "FollowMe", world="grasp-lab", platform="labmate", seed=seed, goal=(0.0, -2.0)
     )
@@ -268,7 +269,7 @@ def test_follow_me_b_follows_a_to_the_goal(seed: int) -> None:
 
 def test_behaviour_options_are_run_parameters() -> None:
     # `--param Explore.distance=2` is the named option `distance` of every Explore.
-    campaigns = ROOT / "examples" / "campaigns.tdl"
+    campaigns = data.series_dir() / "campaigns.tdl"
     default = run(campaigns, "Wander", world="grasp-lab", platform="labmate", seed=4)
     short = run(
         campaigns,
@@ -308,7 +309,7 @@ def test_a_hundred_parallel_waits_run_hybrid_tick_by_tick() -> None:
     with pytest.raises(TdlCheckError):
         prog.task("Many").compile(max_states=100_000)
     runner = tdlkit._core.Runner(
-        prog._inner, "Many", str(ROOT / "worlds" / "grasp-lab.toml"), "labmate"
+        prog._inner, "Many", str(data.worlds_dir() / "grasp-lab.toml"), "labmate"
     )
     assert runner.hybrid
     ticks = 0
@@ -376,7 +377,7 @@ def test_max_copies_is_the_run_time_limit_of_async_recurrence(tmp_path: Path) ->
     runner = tdlkit._core.Runner(
         tdlkit.load(src)._inner,
         "Spawn",
-        str(ROOT / "worlds" / "grasp-lab.toml"),
+        str(data.worlds_dir() / "grasp-lab.toml"),
         "labmate",
         max_copies=32,
     )
@@ -393,7 +394,7 @@ def test_max_copies_is_the_run_time_limit_of_async_recurrence(tmp_path: Path) ->
     assert statuses == [("bound", False), ("timeout", True)]
     with pytest.raises(ValueError):
         tdlkit._core.Runner(
-            prog._inner, "Fan", str(ROOT / "worlds" / "grasp-lab.toml"), "labmate", max_copies=0
+            prog._inner, "Fan", str(data.worlds_dir() / "grasp-lab.toml"), "labmate", max_copies=0
         )
 
 
@@ -439,3 +440,25 @@ def test_detect_keeps_reporting_while_servo_runs(seed: int) -> None:
         elif name == "self.obst" and inst.startswith("Detect"):
             heard += inst[len("Detect1") :] in servoing
     assert heard > 0, "no obst accepted from a Detect whose Servo runs"
+
+
+def test_the_default_goal_is_the_simulators_choice(tmp_path: Path) -> None:
+    """One home for the run's default goal (`World::default_goal`: the goal named
+    `default`, else the first): the geometry the campaign code reads and a run agree, also
+    when `default` is not the first goal."""
+    from tdlkit.run import world_geometry
+
+    src = (data.worlds_dir() / "grasp-lab.toml").read_text()
+    two = src.replace(
+        '[[goal]]\nname = "default"',
+        '[[goal]]\nname = "near"\nat = [0.0, -4.0]\n\n[[goal]]\nname = "default"',
+        1,
+    )
+    assert two != src
+    world = tmp_path / "two-goals.toml"
+    world.write_text(two)
+    geometry = world_geometry(world)
+    assert [g["name"] for g in geometry["goals"]] == ["near", "default"]
+    assert geometry["default_goal"] == [0.0, 4.0]
+    r = run(PAPER, "Agent", world=world, platform="labmate", seed=1, max_time=1.0)
+    assert r.goal == (0.0, 4.0)

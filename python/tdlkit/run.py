@@ -27,17 +27,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from tdlkit import _core
+from tdlkit import _core, data
 from tdlkit.automaton import Automaton, _write_text
 from tdlkit.behaviour import Behaviour, adapters
 from tdlkit.errors import RunError, RunInterrupted, TdlkitIOError, Terminated, WorldError
 from tdlkit.lang import Program, load
 
-ROOT = Path(__file__).resolve().parent.parent.parent
-
 
 def world_path(world: str | os.PathLike[str]) -> Path:
-    """A world file: a path, or the name of a world under ``$TDLKIT_WORLDS`` or ``worlds/``.
+    """A world file: a path, or the name of a world under ``$TDLKIT_WORLDS``, ``./worlds/``
+    or the worlds shipped in the package (:func:`tdlkit.data.worlds_dir`), in that order.
 
     Raises:
         WorldError: no such world (the message lists the known ones).
@@ -46,7 +45,7 @@ def world_path(world: str | os.PathLike[str]) -> Path:
     if p.is_file():
         return p
     dirs = [Path(d) for d in os.environ.get("TDLKIT_WORLDS", "").split(os.pathsep) if d]
-    dirs += [Path.cwd() / "worlds", ROOT / "worlds"]
+    dirs += [Path.cwd() / "worlds", data.worlds_dir()]
     for d in dirs:
         for candidate in (d / f"{world}.toml", d / str(world)):
             if candidate.is_file():
@@ -56,7 +55,8 @@ def world_path(world: str | os.PathLike[str]) -> Path:
 
 
 def world_geometry(world: str | os.PathLike[str]) -> dict[str, Any]:
-    """The geometry of a world (walls, doors, obstacles, starts, goals, bounds)."""
+    """The geometry of a world (walls, doors, obstacles, starts, goals, bounds) and its
+    ``default_goal`` (the goal a run drives to when none is given, or None)."""
     geometry: dict[str, Any] = json.loads(_core.world_geometry(str(world_path(world))))
     return geometry
 
@@ -304,6 +304,8 @@ def run(
         ir = load_compiled_task(ir_path)
     else:
         program = source if isinstance(source, Program) else load(source)
+        # The front end picks the task when none is named; the provenance records its choice.
+        task = program.task(task).name
     if ir is not None and task not in (None, ir.task):
         raise RunError(f"the compiled task is `{ir.task}`, not `{task}`", field="task")
     wpath = world_path(world)
@@ -348,12 +350,11 @@ def run(
         runner.interrupt()
     raw = json.loads(runner.finish())
     used_goal = raw.get("goal")
-    names = [t.name for t in program.tasks] if program is not None else [ir.task] if ir else []
     summary = raw["summary"]
     settings = (start, goal, max_time, strict, copies)
     summary["provenance"] = provenance(
         program if program is not None else ir_path or ir,
-        task if task is not None or ir is None else ir.task,
+        task if ir is None else ir.task,
         wpath,
         platform,
         seed,
@@ -369,7 +370,7 @@ def run(
         supervisor=[tuple(x) for x in raw["supervisor"]],
         world=str(wpath),
         goal=tuple(used_goal) if used_goal else None,
-        task=task or (names[0] if len(names) == 1 else None),
+        task=task,
     )
     if stopped is not None:
         import signal
@@ -398,16 +399,13 @@ def provenance(
             for name, text in program._inner.sources()
             if name != "<prelude>"
         }
-        names = [t.name for t in program.tasks]
     elif isinstance(program, str):
         # A compiled task run without its source: the hash of the task file itself.
         files = {program: hashlib.sha256(Path(program).read_bytes()).hexdigest()}
-        names = []
     else:
         files = {}
-        names = [program.task] if program is not None else []
     return {
-        "task": task or (names[0] if len(names) == 1 else None),
+        "task": task,
         "files": files,
         "world": str(world),
         "world_sha256": hashlib.sha256(world.read_bytes()).hexdigest(),

@@ -64,7 +64,7 @@ fn the_json_form_is_lossless_for_every_example_task_in_both_forms() {
 }
 
 fn run(task: CompiledTask, world: &str, plat: &str, seed: u64) -> RunResult {
-    let world = World::load(root().join("worlds").join(world)).unwrap();
+    let world = World::load(root().join("python/tdlkit/data/worlds").join(world)).unwrap();
     let config = RunConfig {
         seed,
         max_time: 200.0,
