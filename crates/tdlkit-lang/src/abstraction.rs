@@ -38,6 +38,16 @@
 //! whose saturated relation would exceed [`SATURATION_BUDGET`] pairs. Both keep the answer
 //! exact; they only cost size.
 //!
+//! # Witnesses
+//!
+//! With [`compile_abstracted_with`]`(…, true)` the walk also keeps every construction and
+//! abstraction it made ([`witness`]), and a path of the root to a blocking state (or to a
+//! `bound` one) is expanded back through them into a trace of the task's events: through
+//! each quotient by delay bisimilarity (a class's step is matched from any member by
+//! `τ* e`), through each product (by the moves it recorded) and through each `;`-like union
+//! (by which operand a state lies in). The trace is one of the flat automaton's, ending in
+//! a state the root's end state stands for; `tdlkit-verify` tests replay it there.
+//!
 //! Invariant: the result is delay bisimilar to the monolithic [`crate::compile::compile`]
 //! with every event hidden, under the labels above (tested against it on every example
 //! task and on random tasks in `tdlkit-verify`).
@@ -48,11 +58,16 @@ use tdlkit_automata::Status;
 
 use crate::ast::{BinOp, BindOp};
 use crate::compile::{
-    accessible, expand_task, seq, sync_rec, to_automaton, Active, CompileOptions, Compiled,
-    Compiler, Continue, Gen, Node, EPS,
+    accessible, accessible_with_order, expand_task, seq, sync_rec, to_automaton, Active,
+    CompileOptions, Compiled, Compiler, Continue, Gen, Node, EPS,
 };
+
+mod witness;
+
 use crate::diag::{codes, Diagnostic};
 use crate::program::Program;
+pub use witness::{AbstractWitness, WitnessGoal};
+use witness::{Rec, RecKind, View};
 
 /// The most pairs of the saturated (weak) transition relation one abstraction may build.
 pub const SATURATION_BUDGET: usize = 4_000_000;
@@ -77,6 +92,9 @@ pub struct Abstracted {
     pub compiled: Compiled,
     /// What it cost.
     pub stats: AbstractionStats,
+    /// With [`compile_abstracted_with`]`(…, true)`: a witness for each goal that the root
+    /// reaches (blocking, bound), or why it could not be expanded.
+    pub witnesses: Vec<(WitnessGoal, Result<AbstractWitness, String>)>,
 }
 
 /// Compiles `task` compositionally (see the module docs).
@@ -88,6 +106,21 @@ pub fn compile_abstracted(
     prog: &Program,
     task: Option<&str>,
     opts: &CompileOptions,
+) -> Result<Abstracted, Vec<Diagnostic>> {
+    compile_abstracted_with(prog, task, opts, false)
+}
+
+/// [`compile_abstracted`]; with `witnesses`, also the expanded witness traces (module docs)
+/// of a blocking state and of a `bound` state when the task has them. Keeping the
+/// constructions costs memory about the sum of every generator the walk built.
+///
+/// # Errors
+/// As [`compile_abstracted`].
+pub fn compile_abstracted_with(
+    prog: &Program,
+    task: Option<&str>,
+    opts: &CompileOptions,
+    witnesses: bool,
 ) -> Result<Abstracted, Vec<Diagnostic>> {
     let (t, tree) = expand_task(prog, task, opts)?;
     // First pass: the instances' alphabets, in the monolithic compiler's order.
@@ -104,8 +137,13 @@ pub fn compile_abstracted(
         c: Compiler::new(prog, opts),
         span,
         stats: AbstractionStats::default(),
+        recs: witnesses.then(Vec::new),
     };
-    let g = w.node(&tree, &[]).map_err(|d| vec![d])?;
+    let (g, root) = w.node(&tree, &[]).map_err(|d| vec![d])?;
+    let found = match &w.recs {
+        Some(recs) => witness::find(recs, root, &g, &w.c.events.infos),
+        None => Vec::new(),
+    };
     let mut g = accessible(g);
     let automaton = to_automaton(&w.c.events.infos, &g, None).map_err(|e| {
         vec![Diagnostic::error(
@@ -121,6 +159,7 @@ pub fn compile_abstracted(
             provenance: Some(std::mem::take(&mut g.prov)),
         },
         stats: w.stats,
+        witnesses: found,
     })
 }
 
@@ -151,9 +190,68 @@ struct Walker<'p> {
     /// Event id → the first and last instance that declares it.
     span: HashMap<u32, (u32, u32)>,
     stats: AbstractionStats,
+    /// Every construction and abstraction, when witnesses are wanted.
+    recs: Option<Vec<Rec>>,
 }
 
+/// A record id when none is kept.
+const NO_REC: usize = usize::MAX;
+
 impl Walker<'_> {
+    /// Keeps `kind` with (a copy of) the generator it produced, if recording.
+    fn record(&mut self, g: &Gen, kind: impl FnOnce() -> RecKind) -> usize {
+        match &mut self.recs {
+            Some(recs) => {
+                recs.push(Rec {
+                    gen: g.clone(),
+                    kind: kind(),
+                });
+                recs.len() - 1
+            }
+            None => NO_REC,
+        }
+    }
+
+    /// `R ; S`-like unions (`;`, `:`, `?`, `;;`), recorded.
+    fn union(
+        &mut self,
+        (r, rid): (Gen, usize),
+        (s, sid): (Gen, usize),
+        op: Option<Continue>,
+    ) -> (Gen, usize) {
+        let n = r.len() as u32;
+        let g = match op {
+            Some(on) => seq(r, s, on),
+            None => sync_rec(r, s),
+        };
+        let id = self.record(&g, || RecKind::Union {
+            left: rid,
+            right: sid,
+            n,
+        });
+        (g, id)
+    }
+
+    /// `R || S` or `R # S`, recorded with the product's moves.
+    fn product(
+        &mut self,
+        (r, rid): (&Gen, usize),
+        (s, sid): (&Gen, usize),
+        dis: bool,
+    ) -> Result<(Gen, usize), Diagnostic> {
+        if self.recs.is_none() {
+            return Ok((self.c.product(r, s, dis)?, NO_REC));
+        }
+        let mut moves = Vec::new();
+        let g = self.c.product_traced(r, s, dis, Some(&mut moves))?;
+        let id = self.record(&g, || RecKind::Product {
+            left: rid,
+            right: sid,
+            moves,
+        });
+        Ok((g, id))
+    }
+
     fn check(&mut self, g: &Gen) -> Result<(), Diagnostic> {
         self.stats.largest = self.stats.largest.max(g.len());
         if g.len() > self.c.opts.max_states {
@@ -169,66 +267,87 @@ impl Walker<'_> {
     }
 
     /// As `Compiler::node`, abstracting every construction's result over the instances
-    /// created since `lo`.
-    fn node(&mut self, n: &Node, slots: &[u32]) -> Result<Gen, Diagnostic> {
+    /// created since `lo`; returns the generator and its record.
+    fn node(&mut self, n: &Node, slots: &[u32]) -> Result<(Gen, usize), Diagnostic> {
         let lo = self.c.instances.len() as u32;
-        let g = match n {
-            Node::Leaf { .. } => self.c.leaf(n, slots),
+        let (g, id) = match n {
+            Node::Leaf { .. } => {
+                let g = self.c.leaf(n, slots);
+                let id = self.record(&g, || RecKind::Leaf);
+                (g, id)
+            }
             Node::Chain(op, ops) => {
                 let mut acc = self.node(&ops[0], slots)?;
                 for o in &ops[1..] {
                     let g = self.node(o, slots)?;
-                    acc = match op {
-                        BinOp::Seq => seq(acc, g, Continue::Always),
-                        BinOp::Fallback => seq(acc, g, Continue::OnFailure),
-                        BinOp::Par => self.c.product(&acc, &g, false)?,
-                        BinOp::Dis => self.c.product(&acc, &g, true)?,
+                    let next = match op {
+                        BinOp::Seq => self.union(acc, g, Some(Continue::Always)),
+                        BinOp::Fallback => self.union(acc, g, Some(Continue::OnFailure)),
+                        BinOp::Par => self.product((&acc.0, acc.1), (&g.0, g.1), false)?,
+                        BinOp::Dis => self.product((&acc.0, acc.1), (&g.0, g.1), true)?,
                     };
-                    self.check(&acc)?;
-                    acc = self.abstract_gen(acc, lo);
+                    self.check(&next.0)?;
+                    acc = self.abstract_gen(next, lo);
                 }
                 acc
             }
             Node::Bind(op, l, r) => {
                 let left = self.node(l, slots)?;
                 match op {
-                    BindOp::Cond => seq(left, self.node(r, slots)?, Continue::OnSuccess),
-                    BindOp::SyncRec => sync_rec(left, self.node(r, slots)?),
+                    BindOp::Cond => {
+                        let right = self.node(r, slots)?;
+                        self.union(left, right, Some(Continue::OnSuccess))
+                    }
+                    BindOp::SyncRec => {
+                        let right = self.node(r, slots)?;
+                        self.union(left, right, None)
+                    }
                     BindOp::AsyncRec => {
                         let mut copies = Vec::new();
                         for j in 1..=self.c.opts.copies.max(1) {
                             let mut s = slots.to_vec();
                             s.push(j);
-                            copies.push(self.node(r, &s)?);
+                            copies.push(self.node(r, &s)?.0);
                         }
-                        self.c.async_rec(&left, &copies)?
+                        let g = self.c.async_rec(&left.0, &copies)?;
+                        let id = self.record(&g, || RecKind::Opaque("`::`"));
+                        (g, id)
                     }
                 }
             }
         };
         self.check(&g)?;
-        Ok(self.abstract_gen(g, lo))
+        Ok(self.abstract_gen((g, id), lo))
     }
 
     /// Hides the events local to instances `lo..` and quotients by observation
-    /// delay bisimilarity (module docs), unless a junction is unsettled or the budget is hit.
-    fn abstract_gen(&mut self, mut g: Gen, lo: u32) -> Gen {
+    /// delay bisimilarity (module docs), unless a junction is unsettled or the budget is
+    /// hit; records the abstraction over record `input`.
+    fn abstract_gen(&mut self, (mut g, input): (Gen, usize), lo: u32) -> (Gen, usize) {
         let hi = self.c.instances.len() as u32;
         let local = |e: u32| self.span.get(&e).is_some_and(|&(a, b)| a >= lo && b < hi);
         if !junctions_settled(&g) {
             self.stats.skipped += 1;
-            return g;
+            let id = self.record(&g, || RecKind::Abstraction { input, view: None });
+            return (g, id);
         }
+        let mut hidden: Vec<u32> = Vec::new();
         for row in &mut g.trans {
             for (e, _) in row.iter_mut() {
                 if *e != EPS && local(*e) {
+                    if self.recs.is_some() {
+                        hidden.push(*e);
+                    }
                     *e = EPS;
                 }
             }
         }
+        hidden.sort_unstable();
+        hidden.dedup();
         g.alphabet.retain(|&e| !local(e));
         g.junctions.clear();
-        let g = accessible(g);
+        let n_in = g.len();
+        let (g, order) = accessible_with_order(g);
         let labels: Vec<(u8, Vec<u32>)> = (0..g.len())
             .map(|q| {
                 let mut l: Vec<u32> = g.prov[q]
@@ -242,17 +361,23 @@ impl Walker<'_> {
                 (status_key(g.status[q]), l)
             })
             .collect();
-        match delay_bisimulation(&g.trans, labels, SATURATION_BUDGET) {
+        let (out, class) = match delay_bisimulation(&g.trans, labels, SATURATION_BUDGET) {
             None => {
                 self.stats.skipped += 1;
-                g
+                (g, None)
             }
-            Some((_, count)) if count == g.len() => g,
+            Some((_, count)) if count == g.len() => (g, None),
             Some((class, count)) => {
                 self.stats.merged += 1;
-                quotient(g, &class, count)
+                let q = quotient(g, &class, count);
+                (q, Some(class))
             }
-        }
+        };
+        let id = self.record(&out, || RecKind::Abstraction {
+            input,
+            view: Some(View::new(n_in, &order, class, hidden)),
+        });
+        (out, id)
     }
 }
 

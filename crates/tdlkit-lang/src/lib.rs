@@ -48,7 +48,10 @@ pub mod testing;
 pub mod token;
 pub mod tree;
 
-pub use abstraction::{compile_abstracted, Abstracted, AbstractionStats};
+pub use abstraction::{
+    compile_abstracted, compile_abstracted_with, AbstractWitness, Abstracted, AbstractionStats,
+    WitnessGoal,
+};
 pub use compile::{Active, CompileOptions, Compiled, Instance};
 pub use diag::{render, render_all, render_json, Diagnostic, Label, RenderOptions, Severity};
 pub use hybrid::{compile_hybrid, Hybrid, HybridNode, Part};

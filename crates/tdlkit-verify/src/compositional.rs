@@ -11,32 +11,41 @@
 //! events, failure causes, nondeterminism, properties, and the deadlock/livelock split.
 //!
 //! Witness traces: the abstraction hides every event by the root, so a trace cannot be read
-//! off the abstracted automaton, and expanding it back through the abstractions is not
-//! implemented. When the flat automaton fits the state limit (by the hybrid parts' product
-//! bound) the witnesses come from the monolithic check of the same task; otherwise a
-//! finding says that it has no trace and why.
+//! off the abstracted automaton. When the flat automaton fits the state limit (by the
+//! hybrid parts' product bound) the witnesses come from the monolithic check of the same
+//! task (shortest, split into deadlocks and livelocks). Otherwise the task is compiled
+//! compositionally once more, keeping its constructions, and the root's shortest path to a
+//! blocking (or `bound`) state is expanded back through them into a trace of the task's
+//! events ([`tdlkit_lang::compile_abstracted_with`]); its spans are the instances active at
+//! its end. Such a trace is not necessarily the shortest of the flat automaton. Through a
+//! `::` the expansion is not implemented, and the finding says that it has no trace and why.
 //!
 //! [`choose`] is the `auto` rule: compositional when the product bound is beyond the state
 //! limit, else monolithic (the monolithic compile falls back to compositional on `E0020`).
 
 use tdlkit_automata::Status;
 use tdlkit_lang::diag::codes;
-use tdlkit_lang::{compile_abstracted, Diagnostic, Program};
+use tdlkit_lang::{
+    compile_abstracted, compile_abstracted_with, AbstractWitness, Diagnostic, Program, WitnessGoal,
+};
 
 use crate::checks;
 use crate::model::Model;
 use crate::report::{Finding, Kind, Report};
 use crate::VerifyOptions;
 
-/// How `tdl verify` checks a task.
+/// How `tdl verify` checks a task, and how `tdl synth` builds its supervisor.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Method {
-    /// Compositional when the state estimate is beyond the state limit, else monolithic.
+    /// Verify: compositional when the state estimate is beyond the state limit, else
+    /// monolithic. Synth: monolithic, modular when that exceeds the state limit.
     #[default]
     Auto,
-    /// One flat automaton: every check, shortest witnesses.
+    /// Verify: one flat automaton, every check, shortest witnesses. Synth: one supervisor
+    /// against the product of the specifications.
     Monolithic,
-    /// Bottom-up abstraction along the parse tree: nonblocking, reachable success, bound.
+    /// Verify: bottom-up abstraction along the parse tree (nonblocking, reachable success,
+    /// bound). Synth: modular supervisors, one per specification (`tdl synth --modular`).
     Compositional,
 }
 
@@ -126,12 +135,37 @@ pub(crate) fn verify(
     } else {
         None
     };
-    let no_trace = format!(
-        "no witness trace: the flat automaton (≤ {est:.3e} states by the parts' product bound) \
-         is beyond the state limit of {}, and expanding a trace back through the \
-         abstractions is not implemented",
-        opts.max_states
-    );
+    // Beyond the flat limit: the witnesses expanded through the abstractions.
+    let expanded = if (blocking || bound) && flat.is_none() {
+        compile_abstracted_with(program, task, &opts.compile_options(), true)
+            .map(|a| a.witnesses)
+            .unwrap_or_default()
+    } else {
+        Vec::new()
+    };
+    let witness = |goal: WitnessGoal| -> Result<&AbstractWitness, String> {
+        let why = match expanded.iter().find(|(g, _)| *g == goal) {
+            Some((_, Ok(w))) => return Ok(w),
+            Some((_, Err(why))) => why.clone(),
+            None => "the expansion found no such state".to_owned(),
+        };
+        Err(format!(
+            "no witness trace: the flat automaton (≤ {est:.3e} states by the parts' product \
+             bound) is beyond the state limit of {}, and {why}",
+            opts.max_states
+        ))
+    };
+    let trace_of = |f: &mut Finding, w: &AbstractWitness| {
+        let active: Vec<(usize, usize)> = w
+            .active
+            .iter()
+            .map(|a| (a.instance as usize, a.state as usize))
+            .collect();
+        f.trace = w.events.clone();
+        f.spans = m.spans_of(&active);
+        f.notes
+            .push("the trace was expanded back through the compositional abstractions".into());
+    };
     let fallback = program.task(&ab.compiled.task).map(|t| (t.file, t.span));
     if blocking {
         match &flat {
@@ -149,7 +183,10 @@ pub(crate) fn verify(
                         ab.compiled.task
                     ),
                 );
-                f.untraced = Some(no_trace.clone());
+                match witness(WitnessGoal::Blocking) {
+                    Ok(w) => trace_of(&mut f, w),
+                    Err(why) => f.untraced = Some(why),
+                }
                 f.notes.push(
                     "a deadlock or a livelock: the compositional method does not tell them apart"
                         .into(),
@@ -168,7 +205,10 @@ pub(crate) fn verify(
                     x.trace.clear();
                     x.spans.clear();
                     x.notes.clear();
-                    x.untraced = Some(no_trace.clone());
+                    match witness(WitnessGoal::Bound) {
+                        Ok(w) => trace_of(x, w),
+                        Err(why) => x.untraced = Some(why),
+                    }
                     x.fallback = fallback.map(|(file, span)| (file, span, "this task".to_owned()));
                 }
                 findings.extend(f);

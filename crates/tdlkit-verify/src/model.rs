@@ -182,8 +182,13 @@ impl<'a> Model<'a> {
     /// Source spans of the instances active in `s`, one per leaf (copies of one leaf share
     /// a span, so their labels are joined).
     pub fn spans_at(&self, s: StateId) -> Vec<SpanRef> {
+        self.spans_of(&self.active(s))
+    }
+
+    /// [`Model::spans_at`] of the active instances `active` (`(instance, local state)`).
+    pub fn spans_of(&self, active: &[(usize, usize)]) -> Vec<SpanRef> {
         let mut by_leaf: BTreeMap<(u32, u32, u32), Vec<String>> = BTreeMap::new();
-        for (i, q) in self.active(s) {
+        for &(i, q) in active {
             let inst = &self.c.instances[i];
             by_leaf
                 .entry((inst.file.0, inst.span.start, inst.span.end))

@@ -9,7 +9,9 @@ use std::path::PathBuf;
 
 use tdlkit_automata::{Automaton, StateId, Status};
 use tdlkit_lang::testing::{random_process, Rng, RSU};
-use tdlkit_lang::{compile_abstracted, CompileOptions, Program};
+use tdlkit_lang::{
+    compile_abstracted, compile_abstracted_with, CompileOptions, Program, WitnessGoal,
+};
 use tdlkit_verify::{verify, Kind, Method, Report, VerifyOptions};
 
 fn root() -> PathBuf {
@@ -108,6 +110,7 @@ fn compositional_agrees_with_monolithic_on_every_example_task() {
 fn compositional_agrees_with_monolithic_on_random_tasks() {
     let mut rng = Rng(0x2545_f491_4f6c_dd1d);
     let (mut i, mut blocking, mut merged) = (0, 0, 0);
+    let (mut expanded, mut through_rec) = (0, 0);
     while i < 400 {
         let procs: Vec<String> = ["P", "Q", "V"]
             .iter()
@@ -130,17 +133,53 @@ fn compositional_agrees_with_monolithic_on_random_tasks() {
             };
             let r = std::panic::catch_unwind(|| agree(&prog, "T", &opts));
             assert!(r.is_ok(), "random task {i}, k = {k}:\n{src}");
-            blocking += usize::from(r.unwrap());
+            let is_blocking = r.unwrap();
+            blocking += usize::from(is_blocking);
             let ab = compile_abstracted(&prog, Some("T"), &opts).unwrap();
             merged += usize::from(ab.stats.merged > 0);
+            if is_blocking {
+                let (ok, opaque) = witness_replays(&prog, &opts, &src);
+                expanded += usize::from(ok);
+                through_rec += usize::from(opaque);
+            }
         }
     }
     // Both answers occur, and the abstraction does fire.
     assert!(blocking >= 30, "only {blocking} blocking random tasks");
     assert!(
+        expanded >= 30 && expanded + through_rec == blocking,
+        "{expanded} expanded and {through_rec} through `::` of {blocking} blocking"
+    );
+    assert!(
         merged >= 200,
         "the abstraction merged states in only {merged} tasks"
     );
+}
+
+/// The blocking witness expanded through the abstractions of a blocking task replays on
+/// the flat automaton to a blocking state; returns (expanded, not expanded through `::`).
+fn witness_replays(prog: &Program, opts: &CompileOptions, src: &str) -> (bool, bool) {
+    let ab = compile_abstracted_with(prog, Some("T"), opts, true).unwrap();
+    let flat = prog.compile(Some("T"), opts).unwrap();
+    let w = ab
+        .witnesses
+        .iter()
+        .find(|(g, _)| *g == WitnessGoal::Blocking)
+        .unwrap_or_else(|| panic!("a blocking task has a blocking witness:\n{src}"));
+    match &w.1 {
+        Ok(w) => {
+            assert!(
+                ends_blocking(&flat.automaton, &w.events),
+                "{:?} does not end blocking:\n{src}",
+                w.events
+            );
+            (true, false)
+        }
+        Err(why) => {
+            assert!(why.contains("`::`") && src.contains("::"), "{why}:\n{src}");
+            (false, true)
+        }
+    }
 }
 
 fn run(prog: &Program, task: &str, method: Method) -> Report {
@@ -248,12 +287,14 @@ fn the_network_task_is_verified_compositionally_by_auto() {
     assert!(verify(&prog, Some("Quick"), &opts).is_err());
 }
 
-/// Beyond the flat limit a blocking answer has no trace, and says why.
+/// Beyond the flat limit (2^30 interleavings of the waits) a blocking answer still has a
+/// trace, expanded through the abstractions: every wait ends, then `Stuck` can succeed at
+/// once or take `go` into a loop it never leaves (a livelock); the spans point at `Stuck`.
 #[test]
-fn a_blocking_task_beyond_the_flat_limit_says_it_has_no_trace() {
+fn a_blocking_task_beyond_the_flat_limit_has_an_expanded_trace() {
     let waits = vec!["Wait(1)"; 30].join(" || ");
     let src = format!(
-        "process Stuck {{ initial s0; s0 -go-> s1; s1 -go-> s0; s4 -ok-> s2; s4 -fail-> s3; \
+        "process Stuck {{ initial s0; s0 -ok-> s2; s0 -go-> s1; s1 -go-> s4; s4 -go-> s1; \
          success s2; failure s3; }}\nT := ({waits}) ; Stuck;"
     );
     let prog = Program::from_source(&src, "stuck.tdl");
@@ -262,14 +303,73 @@ fn a_blocking_task_beyond_the_flat_limit_says_it_has_no_trace() {
     assert_eq!(r.method, "compositional");
     let b: Vec<_> = r.of_kind(Kind::Blocking).collect();
     assert_eq!(b.len(), 1, "{}", r.to_json());
-    assert!(b[0]
-        .untraced
-        .as_deref()
-        .unwrap()
-        .contains("not implemented"));
+    assert!(b[0].untraced.is_none(), "{:?}", b[0].untraced);
+    assert_eq!(b[0].trace.len(), 61, "{:?}", b[0].trace);
+    assert_eq!(b[0].trace.last().map(String::as_str), Some("Stuck1.go"));
+    for i in 1..=30 {
+        for ev in ["start", "done"] {
+            let name = format!("Wait{i}.{ev}");
+            assert!(b[0].trace.contains(&name), "{name} in {:?}", b[0].trace);
+        }
+    }
+    assert!(
+        b[0].spans.iter().any(|s| s.label.contains("`Stuck1`")),
+        "{:?}",
+        b[0].spans
+    );
     assert!(r.has_errors(false));
     let text = r.render(prog.sources(), false);
-    assert!(text.contains("trace: none"), "{text}");
+    assert!(text.contains("trace: Wait"), "{text}");
+}
+
+/// A wide `||` whose conflict (two behaviours each waiting for the other's event) only
+/// shows after the others' silent work, beyond a state limit of 3,000: the expanded trace
+/// replays on the flat automaton (compiled without that limit) to a blocking state.
+#[test]
+fn a_wide_conflict_beyond_the_limit_has_a_trace_that_replays_on_the_flat_automaton() {
+    let side = ["Wait(1)"; 8].join(" || ");
+    let src = format!(
+        "process Ask {{ shared yes, no; initial a0; a0 -yes-> a1; a1 -no-> as; success as; \
+         failure af; }}\n\
+         process Tell {{ shared yes, no; initial t0; t0 -no-> t1; t1 -yes-> ts; success ts; \
+         failure tf; }}\n\
+         T := ({side}) || (Wait(1) ; Ask) || Tell;"
+    );
+    let prog = Program::from_source(&src, "wide.tdl");
+    assert!(
+        !prog.has_errors(),
+        "{}",
+        prog.render_diagnostics(Default::default())
+    );
+    let opts = VerifyOptions {
+        max_states: 3_000,
+        ..VerifyOptions::default()
+    };
+    let flat = prog
+        .compile(Some("T"), &CompileOptions::default())
+        .expect("the flat automaton fits the default limit");
+    assert!(flat.automaton.num_states() > opts.max_states);
+    let r = verify(&prog, Some("T"), &opts).expect("verifies compositionally");
+    assert_eq!(r.method, "compositional");
+    let b: Vec<_> = r.of_kind(Kind::Blocking).collect();
+    assert_eq!(b.len(), 1, "{}", r.to_json());
+    assert!(b[0].untraced.is_none());
+    assert!(
+        ends_blocking(&flat.automaton, &b[0].trace),
+        "{:?}",
+        b[0].trace
+    );
+    assert!(
+        b[0].spans.iter().any(|s| s.label.contains("`Ask1`")),
+        "{:?} {:?}",
+        b[0].trace,
+        b[0].spans
+    );
+    assert!(
+        b[0].spans.iter().any(|s| s.label.contains("`Tell1`")),
+        "{:?}",
+        b[0].spans
+    );
 }
 
 /// The live alphabet is part of the label: `A`'s states must not merge with `B`'s first

@@ -88,12 +88,17 @@ pub(crate) struct Compiler<'p> {
     live: LiveTable,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Moved {
+/// Which operands of a product take part in a move.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Moved {
     Left,
     Right,
     Both,
 }
+
+/// One move of a product, as [`Compiler::product_traced`] records it: `(event, target,
+/// operands that moved, left operand's state after, right operand's state after)`.
+pub(crate) type ProductMove = (u32, u32, Moved, u32, u32);
 
 /// Lazily created terminal states of a product, one per status.
 #[derive(Default)]
@@ -302,6 +307,20 @@ impl<'p> Compiler<'p> {
     /// live alphabets: from `(r, s)` an event in `L(r) ∩ L(s)` needs both, one in only
     /// one of them moves that component alone (SPEC §2).
     pub(crate) fn product(&mut self, r: &Gen, s: &Gen, disabling: bool) -> Result<Gen, Diagnostic> {
+        self.product_traced(r, s, disabling, None)
+    }
+
+    /// [`Compiler::product`], recording in `moves` (when given) every state's moves with
+    /// the operands' states after them, in the order of the state's transitions (one move
+    /// per distinct `(event, target)`): what a witness expansion needs to split a path of
+    /// the product into paths of its operands.
+    pub(crate) fn product_traced(
+        &mut self,
+        r: &Gen,
+        s: &Gen,
+        disabling: bool,
+        mut moves: Option<&mut Vec<Vec<ProductMove>>>,
+    ) -> Result<Gen, Diagnostic> {
         let lr = self.live.ids(r, &self.instances);
         let ls = self.live.ids(s, &self.instances);
         let live = &self.live;
@@ -355,11 +374,16 @@ impl<'p> Compiler<'p> {
             let s_live = s.status[sq as usize].is_none();
             let (lrq, lsq) = (lr[rq as usize], ls[sq as usize]);
             let mut out: Vec<(u32, u32)> = Vec::new();
+            let mut mv: Vec<ProductMove> = Vec::new();
+            let tracing = moves.is_some();
             if r_live {
                 for &(e, r2) in &r.trans[rq as usize] {
                     if e == EPS || !live.has(lsq, e) {
                         let t = target(&mut g, &mut index, &mut queue, r2, sq, Some(Moved::Left));
                         out.push((e, t));
+                        if tracing {
+                            mv.push((e, t, Moved::Left, r2, sq));
+                        }
                     } else {
                         for &(e2, s2) in &s.trans[sq as usize] {
                             if e2 == e {
@@ -372,6 +396,9 @@ impl<'p> Compiler<'p> {
                                     Some(Moved::Both),
                                 );
                                 out.push((e, t));
+                                if tracing {
+                                    mv.push((e, t, Moved::Both, r2, s2));
+                                }
                             }
                         }
                     }
@@ -382,15 +409,29 @@ impl<'p> Compiler<'p> {
                     if e == EPS || !live.has(lrq, e) {
                         let t = target(&mut g, &mut index, &mut queue, rq, s2, Some(Moved::Right));
                         out.push((e, t));
+                        if tracing {
+                            mv.push((e, t, Moved::Right, rq, s2));
+                        }
                     }
                 }
             }
             out.sort_unstable();
             out.dedup();
             g.trans[from as usize] = out;
+            if let Some(m) = moves.as_deref_mut() {
+                mv.sort_by_key(|&(e, t, ..)| (e, t));
+                mv.dedup_by_key(|&mut (e, t, ..)| (e, t));
+                if m.len() <= from as usize {
+                    m.resize(from as usize + 1, Vec::new());
+                }
+                m[from as usize] = mv;
+            }
             if g.len() > self.opts.max_states {
                 return Err(self.too_large());
             }
+        }
+        if let Some(m) = moves {
+            m.resize(g.len(), Vec::new());
         }
         Ok(g)
     }
@@ -681,6 +722,11 @@ pub(crate) fn sync_rec(mut r: Gen, s: Gen) -> Gen {
 
 /// Keeps the states reachable from the initial one, renumbered in BFS order.
 pub(crate) fn accessible(g: Gen) -> Gen {
+    accessible_with_order(g).0
+}
+
+/// [`accessible`], and for each new state the old state it was (`order[new] = old`).
+pub(crate) fn accessible_with_order(g: Gen) -> (Gen, Vec<u32>) {
     let n = g.len();
     let mut new_id = vec![u32::MAX; n];
     let mut order = vec![g.initial];
@@ -713,5 +759,5 @@ pub(crate) fn accessible(g: Gen) -> Gen {
         out.status.push(g.status[q]);
         out.prov.push(std::mem::take(&mut prov[q]));
     }
-    out
+    (out, order)
 }

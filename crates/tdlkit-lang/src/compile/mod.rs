@@ -170,7 +170,9 @@ mod live;
 
 pub(crate) use expand::Expander;
 pub use expand::Node;
-pub(crate) use gen::{accessible, seq, sync_rec, Compiler, Continue, Gen};
+pub(crate) use gen::{
+    accessible, accessible_with_order, seq, sync_rec, Compiler, Continue, Gen, Moved, ProductMove,
+};
 
 /// Compiles `task` (or the root file's only task) of a checked program.
 ///
