@@ -148,3 +148,70 @@ def test_verify_methods_agree_on_a_seeded_deadlock() -> None:
     )
     code, out = invoke("verify", str(f), "--method", "bogus")
     assert code == 2 and "bogus" in out
+
+
+def test_modular_supervisors_run_as_the_monolithic_one(tmp_path: Path) -> None:
+    """`tdl synth --modular` writes one supervisor per property in one file; `tdl run
+    --supervisor` runs the set (every guard must allow an event), and with the same seed the
+    trace is the monolithic supervisor's. Each property alone orders only one start, so the
+    set matters: a single member gives another trace."""
+    src = (
+        "T := Init ; ((GoTo((0.0, -3.0)) # Detect) # Bumper);\n"
+        "property DetectFirst = never (GoTo.moving && Detect.idle);\n"
+        "property BumperFirst = never (GoTo.moving && Bumper.idle);\n"
+    )
+    f = tmp_path / "order.tdl"
+    f.write_text(src)
+    mono, mod = tmp_path / "mono.json", tmp_path / "set.json"
+    specs = ["--spec", "DetectFirst", "--spec", "BumperFirst"]
+    code, text = invoke("synth", str(f), "--task", "T", *specs, "-o", str(mono))
+    assert code == 0, text
+    code, out = invoke(
+        "synth", str(f), "--task", "T", *specs, "--modular", "-o", str(mod), "--format", "json"
+    )
+    assert code == 0, out
+    report = json.loads(out)
+    assert report["method"] == "modular" and len(report["supervisor_sizes"]) == 2
+    code, text = invoke("synth", str(f), "--task", "T", *specs, "--modular")
+    assert "2 modular supervisor(s)" in text, text
+    data = json.loads(mod.read_text())
+    assert data["method"] == "modular" and len(data["supervisors"]) == 2
+    from tdlkit.automaton import read_supervisors
+
+    members = read_supervisors(mod)
+    (single,) = read_supervisors(mono)
+    assert len(members) == 2
+    # The joint behaviour of the set (with the plant) is the monolithic supervisor's.
+    plant = A.determinize(tdlkit.load(f).task("T").compile().automaton)
+    joint = A.product(plant, *members)
+    assert A.language_equal(joint, single) and A.language_equal(joint, single, generated=True)
+
+    def events(r: object) -> list[str]:
+        return [e["event"] for e in r.trace]  # type: ignore[attr-defined]
+
+    kw: dict[str, object] = {"world": "grasp-lab", "seed": 7, "max_time": 30}
+    by_mono = run(f, "T", supervisor=single, **kw)  # type: ignore[arg-type]
+    by_set = run(f, "T", supervisor=members, **kw)  # type: ignore[arg-type]
+    by_one = run(f, "T", supervisor=members[:1], **kw)  # type: ignore[arg-type]
+    starts = [e for e in events(by_set) if e.endswith(".start")]
+    assert starts.index("GoTo1.start") > max(
+        starts.index("Detect1.start"), starts.index("Bumper1.start")
+    ), starts
+    assert events(by_set) == events(by_mono)
+    assert events(by_one) != events(by_mono), "one member alone leaves the other start free"
+    code, text = invoke(
+        "run",
+        str(f),
+        "--task",
+        "T",
+        "--world",
+        "grasp-lab",
+        "--max-time",
+        "20",
+        "--supervisor",
+        str(mod),
+        "--out",
+        str(tmp_path / "r"),
+        "--no-figure",
+    )
+    assert code == 0, text

@@ -161,7 +161,7 @@ class Runner:
         world_source: str | None = None,
         overrides: list[tuple[str, float]] = ...,
         compiled: Compiled | None = None,
-        supervisor: Automaton | None = None,
+        supervisor: list[Automaton] | None = None,
         hybrid: bool = False,
         max_copies: int | None = None,
         profile: str | None = None,
@@ -191,5 +191,10 @@ def verify_task(
     method: str = "auto",
 ) -> tuple[str, str, bool]: ...
 def synth_task(
-    program: Program, task: str | None, specs: list[str], copies: int = 3, color: bool = False
+    program: Program,
+    task: str | None,
+    specs: list[str],
+    copies: int = 3,
+    color: bool = False,
+    method: str = "auto",
 ) -> tuple[str, str, str, str, bool, str, str]: ...

@@ -238,6 +238,31 @@ class Automaton:
         return hash((self.num_states, self.num_transitions))
 
 
+def read_supervisors(path: str | os.PathLike[str]) -> list[Automaton]:
+    """The supervisors of a ``tdl synth -o`` file: one automaton (the monolithic supervisor),
+    or every member of a modular set (``{"method": "modular", "supervisors": [...]}``,
+    ``tdl synth --modular``), in order.
+
+    Raises:
+        TdlkitIOError: the file cannot be read.
+        AutomatonFormatError: its content is malformed (the message names the file).
+    """
+    text = _read_text(path)
+    try:
+        data = json.loads(text)
+    except ValueError:
+        data = None
+    if not (isinstance(data, dict) and "supervisors" in data):
+        return [Automaton.read_json(path)]
+    members = data["supervisors"]
+    if not isinstance(members, list):
+        raise AutomatonFormatError(f"{path}: `supervisors` must be a list of automata")
+    return [
+        Automaton.from_json(json.dumps(m), path=f"{path} (supervisor {i + 1})")
+        for i, m in enumerate(members)
+    ]
+
+
 def _write_text(path: str | os.PathLike[str], text: str) -> None:
     """Writes atomically: a failed write never leaves a half-written file behind."""
     target = Path(path)

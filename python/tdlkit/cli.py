@@ -384,9 +384,10 @@ def _floats(text: str | None, n: tuple[int, ...], what: str) -> list[float] | No
 @click.option("--no-figure", is_flag=True, help="Skip figure.png/pdf.")
 @click.option(
     "--supervisor",
-    "supervisor_path",
-    default=None,
-    help="A supervisor JSON from `tdl synth -o` to run beside the task.",
+    "supervisor_paths",
+    multiple=True,
+    help="A supervisor JSON from `tdl synth -o` to run beside the task: one supervisor or a "
+    "modular set (repeatable; an event is issued only when every supervisor allows it).",
 )
 @click.option(
     "--hybrid",
@@ -422,7 +423,7 @@ def run(
     behaviour_specs: tuple[str, ...],
     out: str | None,
     no_figure: bool,
-    supervisor_path: str | None,
+    supervisor_paths: tuple[str, ...],
     hybrid: bool,
     max_copies: int | None,
     exit_zero: bool,
@@ -443,11 +444,11 @@ def run(
         parsed[name] = value
     prog = _load(file)
     guard = None
-    if supervisor_path is not None:
-        from tdlkit.automaton import Automaton
+    if supervisor_paths:
+        from tdlkit.automaton import read_supervisors
 
         try:
-            guard = Automaton.read_json(supervisor_path)
+            guard = [s for path in supervisor_paths for s in read_supervisors(path)]
         except TdlkitError as exc:
             _fail(str(exc))
     progress_on = sys.stderr.isatty()
@@ -552,10 +553,23 @@ def verify(file: str, task: str | None, copies: int, strict: bool, fmt: str, met
     "--output",
     "out",
     default=None,
-    help="Write the supervisor here (.json, or .dot for a drawing).",
+    help="Write the supervisor here (.json, or .dot for a drawing); a modular set is one "
+    "JSON file with a `supervisors` list.",
+)
+@click.option(
+    "--modular",
+    is_flag=True,
+    help="One supervisor per property (local modular control, checked nonconflicting); "
+    "without it, modular only when the monolithic supervisor exceeds the state limit.",
 )
 def synth(
-    file: str, task: str, specs: tuple[str, ...], copies: int, fmt: str, out: str | None
+    file: str,
+    task: str,
+    specs: tuple[str, ...],
+    copies: int,
+    fmt: str,
+    out: str | None,
+    modular: bool,
 ) -> None:
     """Synthesise the supremal controllable nonblocking supervisor of a task against the
     named properties, and report what it disables."""
@@ -564,7 +578,12 @@ def synth(
     prog = _load(file)
     try:
         report, text, sup_json, sup_dot, empty, _plant, _spec = _core.synth_task(
-            prog._inner, task, list(specs), copies, _color(sys.stdout)
+            prog._inner,
+            task,
+            list(specs),
+            copies,
+            _color(sys.stdout),
+            "modular" if modular else "auto",
         )
     except TdlError as exc:
         _report_tdl_error(exc)

@@ -213,6 +213,15 @@ def _pose(v: Sequence[float] | None) -> tuple[float, float, float] | None:
     return (float(v[0]), float(v[1]), float(v[2]))
 
 
+def _guards(supervisor: Automaton | Sequence[Automaton] | None) -> list[_core.Automaton] | None:
+    """The engine automata of one supervisor or of a modular set."""
+    if supervisor is None:
+        return None
+    if isinstance(supervisor, Automaton):
+        return [supervisor._inner]
+    return [s._inner for s in supervisor]
+
+
 def run(
     source: str | os.PathLike[str] | Program,
     task: str | None = None,
@@ -232,7 +241,7 @@ def run(
     sample_every: int = 1,
     progress: Callable[[float, str], None] | None = None,
     progress_every: float = 5.0,
-    supervisor: Automaton | None = None,
+    supervisor: Automaton | Sequence[Automaton] | None = None,
     hybrid: bool = False,
     max_copies: int | None = None,
     stream_trace: str | os.PathLike[str] | None = None,
@@ -246,7 +255,8 @@ def run(
             carry — ``Servo`` needs the Robuter's door detector).
 
     ``supervisor`` (e.g. from ``tdl synth -o``) runs beside the task: a controllable event
-    is issued only when it enables it.
+    is issued only when it enables it. A sequence is a set of modular supervisors (``tdl
+    synth --modular``): an event is issued only when every one of them enables it.
 
     ``progress(sim_time, state)`` is called every ``progress_every`` simulated seconds.
 
@@ -296,7 +306,7 @@ def run(
         copies=copies,
         behaviours=adapters(behaviours) if behaviours else None,
         sample_every=sample_every,
-        supervisor=supervisor._inner if supervisor is not None else None,
+        supervisor=_guards(supervisor),
         hybrid=hybrid,
         max_copies=max_copies,
     )

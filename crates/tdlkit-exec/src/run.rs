@@ -246,7 +246,8 @@ impl Executor {
         })
     }
 
-    /// Runs a synthesised supervisor beside the task (see [`Supervisor::set_guard`]).
+    /// Adds a synthesised supervisor to those run beside the task (see
+    /// [`Supervisor::set_guard`]; call it once per member of a modular set).
     ///
     /// # Errors
     /// As [`Supervisor::set_guard`].

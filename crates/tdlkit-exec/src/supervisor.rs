@@ -84,9 +84,10 @@ pub struct Supervisor {
     /// For each event: its priority rank when several controllable events are enabled.
     rank: Vec<(u32, u32)>,
     instance_index: FxHashMap<String, u32>,
-    /// A synthesised supervisor run beside the task (`tdl run --supervisor`): its state, and
-    /// for each task event its id in the guard's alphabet.
-    guard: Option<Guard>,
+    /// The synthesised supervisors run beside the task (`tdl run --supervisor`, one or a
+    /// modular set): each one's state, and for each task event its id in that guard's
+    /// alphabet. An event is allowed when every guard allows it.
+    guards: Vec<Guard>,
     /// Incremented by every move.
     version: u64,
 }
@@ -180,7 +181,7 @@ impl Supervisor {
             owner,
             rank,
             instance_index,
-            guard: None,
+            guards: Vec::new(),
             version: 0,
         }
     }
@@ -202,7 +203,7 @@ impl Supervisor {
             owner,
             rank,
             instance_index,
-            guard: None,
+            guards: Vec::new(),
             version: 0,
         }
     }
@@ -242,9 +243,11 @@ impl Supervisor {
         self.version
     }
 
-    /// Runs `guard` (a deterministic supervisor over the task's event names, e.g. from
-    /// `tdl synth`) beside the task: a controllable event is issued only if the guard
-    /// enables it, and every event moves the guard too.
+    /// Adds `guard` (a deterministic supervisor over the task's event names, e.g. from
+    /// `tdl synth`) to the supervisors run beside the task: a controllable event is issued
+    /// only if every guard enables it (a guard without the event does not restrict it), and
+    /// every event moves each guard that has it. Called once per member of a modular set
+    /// (local modular control: the joint behaviour is the product of the guards).
     ///
     /// # Errors
     /// The guard is empty, nondeterministic, or uses events the task does not have.
@@ -270,7 +273,7 @@ impl Supervisor {
             .iter()
             .map(|(_, e)| guard.alphabet().id(&e.name))
             .collect();
-        self.guard = Some(Guard {
+        self.guards.push(Guard {
             automaton: guard,
             state: init,
             map,
@@ -279,31 +282,26 @@ impl Supervisor {
     }
 
     fn guard_allows(&self, e: EventId) -> bool {
-        match &self.guard {
+        self.guards.iter().all(|g| match g.map[e.index()] {
             None => true,
-            Some(g) => match g.map[e.index()] {
-                None => true,
-                Some(ge) => !g.automaton.successors(g.state, ge).is_empty(),
-            },
-        }
+            Some(ge) => !g.automaton.successors(g.state, ge).is_empty(),
+        })
     }
 
-    /// Moves the guard by `e`; false if the guard did not enable it (an uncontrollable
-    /// event a controllable guard should never meet).
+    /// Moves every guard that has `e` by it; false if one of them did not enable it (an
+    /// uncontrollable event a controllable guard should never meet).
     fn advance_guard(&mut self, e: EventId) -> bool {
-        let Some(g) = &mut self.guard else {
-            return true;
-        };
-        let Some(ge) = g.map[e.index()] else {
-            return true;
-        };
-        match g.automaton.successors(g.state, ge).first() {
-            Some(edge) => {
-                g.state = edge.target;
-                true
+        let mut all = true;
+        for g in &mut self.guards {
+            let Some(ge) = g.map[e.index()] else {
+                continue;
+            };
+            match g.automaton.successors(g.state, ge).first() {
+                Some(edge) => g.state = edge.target,
+                None => all = false,
             }
-            None => false,
         }
+        all
     }
 
     /// The compiled task (monolithic supervisors only).

@@ -187,7 +187,7 @@ impl PyRunner {
         world_source: Option<String>,
         overrides: Vec<(String, f64)>,
         compiled: Option<PyRef<'_, crate::lang::PyCompiled>>,
-        supervisor: Option<PyRef<'_, crate::PyAutomaton>>,
+        supervisor: Option<Vec<PyRef<'_, crate::PyAutomaton>>>,
         hybrid: bool,
         max_copies: Option<u32>,
         profile: Option<String>,
@@ -395,7 +395,8 @@ impl PyRunner {
         let exec = Executor::with_supervisor(prog, sup, world, config, &mut factory)
             .map_err(|e| raise(py, "RunError", e.0, None, None, Some("behaviours")))?;
         let mut exec = exec;
-        if let Some(sup) = supervisor {
+        // One guard per supervisor of the set (modular supervisors: all must allow).
+        for sup in supervisor.iter().flatten() {
             exec.set_guard(sup.inner().clone())
                 .map_err(|e| raise(py, "RunError", e.0, None, None, Some("supervisor")))?;
         }

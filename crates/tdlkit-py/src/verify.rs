@@ -43,9 +43,12 @@ pub(crate) fn verify_task(
 }
 
 /// `(report JSON, rendered report, supervisor JSON, supervisor DOT, empty, plant JSON,
-/// spec JSON)` of synthesis (plant and spec let tests compare with libFAUDES).
+/// spec JSON)` of synthesis (plant and spec let tests compare with libFAUDES; the spec JSON
+/// is empty for a modular set, which never builds the specifications' product). `method`:
+/// `auto` (monolithic, modular beyond the state limit), `monolithic` or `modular`.
 #[pyfunction]
-#[pyo3(signature = (program, task, specs, copies=3, color=false))]
+#[pyo3(signature = (program, task, specs, copies=3, color=false, method="auto"))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn synth_task(
     py: Python<'_>,
     program: &PyProgram,
@@ -53,11 +56,23 @@ pub(crate) fn synth_task(
     specs: Vec<String>,
     copies: u32,
     color: bool,
+    method: &str,
 ) -> PyResult<(String, String, String, String, bool, String, String)> {
     let prog = program.inner();
     program.raise_for_errors(py)?;
+    let method = match method {
+        "auto" => Method::Auto,
+        "monolithic" => Method::Monolithic,
+        "modular" => Method::Compositional,
+        _ => {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "unknown synthesis method `{method}`: expected auto, monolithic or modular"
+            )))
+        }
+    };
     let opts = VerifyOptions {
         copies,
+        method,
         ..VerifyOptions::default()
     };
     let names: Vec<&str> = specs.iter().map(String::as_str).collect();
@@ -71,7 +86,9 @@ pub(crate) fn synth_task(
         report.supervisor_dot(),
         report.has_errors(false),
         tdlkit_automata::io::to_json(report.plant()),
-        tdlkit_automata::io::to_json(report.spec()),
+        report
+            .spec()
+            .map_or_else(String::new, tdlkit_automata::io::to_json),
     ))
 }
 

@@ -46,7 +46,7 @@ use tdlkit_lang::{Diagnostic, PropertyKind, Severity, SourceMap};
 use crate::model::{strip_slots, Model};
 use crate::props::{EventSet, Matcher};
 use crate::report::{format_trace, SpanRef};
-use crate::VerifyOptions;
+use crate::{Method, VerifyOptions};
 
 /// Code of "no such property" (and other synthesis input errors).
 pub const NO_SUCH_PROPERTY: &str = "V0010";
@@ -77,29 +77,52 @@ pub struct SynthReport {
     pub specs: Vec<String>,
     /// States of the plant (the determinised task).
     pub plant_states: usize,
-    /// States of the supervisor.
+    /// States of the supervisors (summed over a modular set).
     pub supervisor_states: usize,
+    /// `monolithic` (one supervisor for the product of the specifications) or `modular`
+    /// (one supervisor per specification, local modular control, nonconflicting).
+    pub method: &'static str,
+    /// Why the method differs from the one asked for (`auto` falling back to modular, or
+    /// modular supervisors that conflict and gave way to the monolithic one).
+    pub method_note: Option<String>,
+    /// The states of each supervisor of the set (one entry when monolithic).
+    pub supervisor_sizes: Vec<usize>,
     /// Whether no nonblocking controllable supervisor exists (the supervisor is empty).
     pub empty: bool,
     /// What the supervisor disables, one entry per (event without copy slots, situation).
+    /// For a modular set: each supervisor's disablements walked beside the plant alone.
     pub disabled: Vec<Disablement>,
     #[serde(skip)]
-    supervisor: Automaton,
+    supervisors: Vec<Automaton>,
     #[serde(skip)]
     plant: Automaton,
     #[serde(skip)]
-    spec: Automaton,
+    spec: Option<Automaton>,
 }
 
 impl SynthReport {
-    /// The supervisor (trim, deterministic, over the task's alphabet).
+    /// The monolithic supervisor (trim, deterministic, over the task's alphabet), or the
+    /// first of a modular set (see [`SynthReport::supervisors`]).
     pub fn supervisor(&self) -> &Automaton {
-        &self.supervisor
+        &self.supervisors[0]
     }
 
-    /// The specification it was computed against (the product of the properties' observers).
-    pub fn spec(&self) -> &Automaton {
-        &self.spec
+    /// The supervisors: one when monolithic; when modular, one per specification (their
+    /// product with the plant is the monolithic supervisor's behaviour; none at all when
+    /// the task without specifications is already nonblocking).
+    pub fn supervisors(&self) -> &[Automaton] {
+        &self.supervisors
+    }
+
+    /// Whether the result is a modular set.
+    pub fn is_modular(&self) -> bool {
+        self.method == "modular"
+    }
+
+    /// The specification it was computed against (the product of the properties'
+    /// observers); `None` for a modular set, which never builds that product.
+    pub fn spec(&self) -> Option<&Automaton> {
+        self.spec.as_ref()
     }
 
     /// The plant it was computed for (the determinised task).
@@ -107,14 +130,37 @@ impl SynthReport {
         &self.plant
     }
 
-    /// The supervisor as the engine's JSON (`tdl run --supervisor` reads it).
+    /// The supervisor as the engine's JSON (`tdl run --supervisor` reads it). A modular
+    /// set is one JSON object `{"task", "method": "modular", "specs", "supervisors": [..]}`
+    /// whose `supervisors` are the engine's JSON of each, in the order of `specs`.
     pub fn supervisor_json(&self) -> String {
-        io::to_json(&self.supervisor)
+        if !self.is_modular() {
+            return io::to_json(&self.supervisors[0]);
+        }
+        let set: Vec<serde_json::Value> = self
+            .supervisors
+            .iter()
+            .map(|a| serde_json::from_str(&io::to_json(a)).expect("the engine writes JSON"))
+            .collect();
+        serde_json::to_string_pretty(&serde_json::json!({
+            "task": self.task,
+            "method": "modular",
+            "specs": self.specs,
+            "supervisors": set,
+        }))
+        .expect("values always serialise")
     }
 
-    /// The supervisor as Graphviz DOT.
+    /// The supervisor as Graphviz DOT (a modular set: one digraph per supervisor).
     pub fn supervisor_dot(&self) -> String {
-        io::to_dot(&self.supervisor, &format!("{}_supervisor", self.task))
+        if !self.is_modular() {
+            return io::to_dot(&self.supervisors[0], &format!("{}_supervisor", self.task));
+        }
+        self.supervisors
+            .iter()
+            .enumerate()
+            .map(|(i, a)| io::to_dot(a, &format!("{}_supervisor_{}", self.task, i + 1)))
+            .collect()
     }
 
     /// The report as JSON: `{"task", "specs", "plant_states", "supervisor_states", "empty",
@@ -172,14 +218,35 @@ impl SynthReport {
                 self.disabled.len() - SHOWN
             ));
         }
-        out.push(format!(
-            "{}: supervisor for {}: {} of {} plant states, {} disablement(s)\n",
-            self.task,
-            self.spec_list(),
-            self.supervisor_states,
-            self.plant_states,
-            self.disabled.len()
-        ));
+        if let Some(note) = &self.method_note {
+            out.push(format!("note: {note}\n"));
+        }
+        if self.is_modular() {
+            let sizes: Vec<String> = self.supervisor_sizes.iter().map(usize::to_string).collect();
+            out.push(format!(
+                "{}: {} modular supervisor(s) for {} (local modular control, nonconflicting): \
+                 {} states over {} plant states, {} disablement(s)\n",
+                self.task,
+                self.supervisors.len(),
+                self.spec_list(),
+                if sizes.is_empty() {
+                    "0".into()
+                } else {
+                    sizes.join(" + ")
+                },
+                self.plant_states,
+                self.disabled.len()
+            ));
+        } else {
+            out.push(format!(
+                "{}: supervisor for {}: {} of {} plant states, {} disablement(s)\n",
+                self.task,
+                self.spec_list(),
+                self.supervisor_states,
+                self.plant_states,
+                self.disabled.len()
+            ));
+        }
         out.join("\n")
     }
 
@@ -451,7 +518,10 @@ fn spec_of(mt: &Matcher, plant: &Plant, kind: &PropertyKind) -> Automaton {
     }
 }
 
-/// Synthesises the supervisor; see [`crate::synth`].
+/// Synthesises the supervisor; see [`crate::synth`]. [`VerifyOptions::method`] chooses:
+/// `monolithic`, one supervisor against the product of the specifications; `compositional`,
+/// modular supervisors ([`modular`]); `auto`, monolithic, or modular when the monolithic
+/// product or supervisor exceeds the state limit.
 pub(crate) fn run(
     m: &Model,
     specs: &[&tdlkit_lang::PropertyDef],
@@ -462,17 +532,78 @@ pub(crate) fn run(
     let config = Config {
         max_states: opts.max_states,
     };
-    let too_large = |e: tdlkit_automata::Error| {
-        vec![Diagnostic::error(
-            tdlkit_lang::diag::codes::TOO_LARGE,
-            format!("synthesis failed: {e}"),
-        )
-        .with_help("lower `--copies`")]
-    };
     let autos: Vec<Automaton> = specs
         .iter()
         .map(|p| spec_of(&mt, &plant, &p.kind))
         .collect();
+    let (supervisors, spec, method, note) = match opts.method {
+        Method::Monolithic => {
+            let (sup, spec) = monolithic(&plant, &autos, &config)?;
+            (vec![sup], Some(spec), "monolithic", None)
+        }
+        Method::Compositional => modular(&plant, &autos, &config)?,
+        Method::Auto => match monolithic(&plant, &autos, &config) {
+            Ok((sup, spec)) => (vec![sup], Some(spec), "monolithic", None),
+            Err(d) if crate::compositional::too_large(&d) => {
+                let (sups, spec, method, note) = modular(&plant, &autos, &config)?;
+                let why = format!(
+                    "the monolithic supervisor exceeds the state limit of {}, so the \
+                     supervisors are modular",
+                    opts.max_states
+                );
+                (
+                    sups,
+                    spec,
+                    method,
+                    Some(note.map_or(why.clone(), |n| format!("{why}; {n}"))),
+                )
+            }
+            Err(d) => return Err(d),
+        },
+    };
+    let mut disabled: Vec<Disablement> = Vec::new();
+    for sup in &supervisors {
+        for d in disablements(m, &plant, sup) {
+            if !disabled
+                .iter()
+                .any(|x| x.event == d.event && x.situation == d.situation)
+            {
+                disabled.push(d);
+            }
+        }
+    }
+    disabled.sort_by(|a, b| (a.trace.len(), &a.event).cmp(&(b.trace.len(), &b.event)));
+    let sizes: Vec<usize> = supervisors.iter().map(Automaton::num_states).collect();
+    Ok(SynthReport {
+        task: m.c.task.clone(),
+        specs: specs.iter().map(|p| p.name.clone()).collect(),
+        plant_states: plant.d.num_states(),
+        supervisor_states: sizes.iter().sum(),
+        method,
+        method_note: note,
+        supervisor_sizes: sizes,
+        empty: supervisors.iter().any(|s| s.initial().is_none()),
+        disabled,
+        supervisors,
+        plant: plant.d,
+        spec,
+    })
+}
+
+fn too_large(e: tdlkit_automata::Error) -> Vec<Diagnostic> {
+    vec![Diagnostic::error(
+        tdlkit_lang::diag::codes::TOO_LARGE,
+        format!("synthesis failed: {e}"),
+    )
+    .with_help("lower `--copies`")]
+}
+
+/// The monolithic supervisor `supcon(D, K₁ ‖ … ‖ Kₘ)` and the specification product.
+fn monolithic(
+    plant: &Plant,
+    autos: &[Automaton],
+    config: &Config,
+) -> Result<(Automaton, Automaton), Vec<Diagnostic>> {
     let spec = match autos.len() {
         0 => observer(
             &plant.d,
@@ -484,22 +615,55 @@ pub(crate) fn run(
         1 => autos[0].clone(),
         _ => {
             let refs: Vec<&Automaton> = autos.iter().collect();
-            tdlkit_automata::product_with(&refs, &config).map_err(too_large)?
+            tdlkit_automata::product_with(&refs, config).map_err(too_large)?
         }
     };
-    let sup = supcon_with(&plant.d, &spec, &config).map_err(too_large)?;
-    let disabled = disablements(m, &plant, &sup);
-    Ok(SynthReport {
-        task: m.c.task.clone(),
-        specs: specs.iter().map(|p| p.name.clone()).collect(),
-        plant_states: plant.d.num_states(),
-        supervisor_states: sup.num_states(),
-        empty: sup.initial().is_none(),
-        disabled,
-        supervisor: sup,
-        plant: plant.d,
-        spec,
-    })
+    let sup = supcon_with(&plant.d, &spec, config).map_err(too_large)?;
+    Ok((sup, spec))
+}
+
+/// A modular result: supervisors, the specification product (if built), method, note.
+type Outcome = (
+    Vec<Automaton>,
+    Option<Automaton>,
+    &'static str,
+    Option<String>,
+);
+
+/// Local modular control (de Queiroz & Cury 2000, the engine's
+/// [`tdlkit_automata::modular_supcon`]): `Sⱼ = supcon(D, Kⱼ)` for each specification, the
+/// set checked nonconflicting by the compositional conflict check, so that
+/// `S₁ ‖ … ‖ Sₘ ‖ D` is the monolithic `supcon(D, K₁ ‖ … ‖ Kₘ)` without building the
+/// specifications' product. The plant is one component (the determinised task), so every
+/// local plant is all of `D`; what is saved is the product of the specifications. When the
+/// local supervisors conflict the engine returns the monolithic supervisor instead, and the
+/// outcome says so.
+fn modular(
+    plant: &Plant,
+    autos: &[Automaton],
+    config: &Config,
+) -> Result<Outcome, Vec<Diagnostic>> {
+    if autos.is_empty() {
+        let (sup, spec) = monolithic(plant, autos, config)?;
+        let note = "without properties there is one supervisor (nonblocking alone)";
+        return Ok((vec![sup], Some(spec), "monolithic", Some(note.into())));
+    }
+    let refs: Vec<&Automaton> = autos.iter().collect();
+    let set = tdlkit_automata::modular_supcon(&[&plant.d], &refs, config).map_err(too_large)?;
+    if set.modular {
+        Ok((set.supervisors, None, "modular", None))
+    } else {
+        Ok((
+            set.supervisors,
+            None,
+            "monolithic",
+            Some(
+                "the modular supervisors conflict (their product blocks), so the supervisor \
+                 is the monolithic one"
+                    .into(),
+            ),
+        ))
+    }
 }
 
 /// Walks supervisor and plant in lockstep; every controllable plant event the supervisor

@@ -1,0 +1,126 @@
+//! `tdl synth --modular`: one supervisor per property (local modular control), whose joint
+//! behaviour with the plant is the monolithic supervisor's, on every task and property
+//! subset of `examples/properties.tdl` small enough for both; and `auto` turning modular
+//! where the monolithic supervisor exceeds the state limit.
+
+use std::path::PathBuf;
+
+use tdlkit_automata::{
+    generated_language_equal, is_controllable, is_nonblocking, language_equal, product, Automaton,
+};
+use tdlkit_lang::Program;
+use tdlkit_verify::{synth, Method, SynthReport, VerifyOptions};
+
+fn load(rel: &str) -> Program {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let p = Program::load(root.join(rel));
+    assert!(!p.has_errors());
+    p
+}
+
+fn opts(method: Method) -> VerifyOptions {
+    VerifyOptions {
+        method,
+        copies: 2,
+        ..VerifyOptions::default()
+    }
+}
+
+/// The joint behaviour of a result: the product of its supervisors with the plant.
+fn joint(s: &SynthReport) -> Automaton {
+    let mut parts: Vec<&Automaton> = s.supervisors().iter().collect();
+    parts.push(s.plant());
+    product(&parts).unwrap()
+}
+
+/// Every subset of the properties, on both tasks: the modular set's joint behaviour equals
+/// the monolithic supervisor (marked and generated languages), each member is controllable
+/// with respect to the plant, and the set is nonconflicting (the joint is nonblocking).
+#[test]
+fn modular_supervisors_jointly_equal_the_monolithic_one_on_every_property_subset() {
+    let p = load("examples/properties.tdl");
+    let names: Vec<String> = p.properties().iter().map(|x| x.name.clone()).collect();
+    let (mut modular, mut fallback) = (0, 0);
+    for task in ["Room", "Rooms"] {
+        for mask in 0u32..(1 << names.len()) {
+            let specs: Vec<&str> = (0..names.len())
+                .filter(|i| mask & (1 << i) != 0)
+                .map(|i| names[i].as_str())
+                .collect();
+            let mono = synth(&p, Some(task), &specs, &opts(Method::Monolithic)).unwrap();
+            let m = synth(&p, Some(task), &specs, &opts(Method::Compositional)).unwrap();
+            let what = format!("{task} {specs:?}");
+            assert_eq!(m.empty, mono.empty, "{what}");
+            if m.is_modular() {
+                modular += 1;
+                assert_eq!(m.method, "modular");
+                assert!(m.supervisors().len() <= specs.len(), "{what}");
+                for s in m.supervisors() {
+                    assert!(is_controllable(m.plant(), s).unwrap(), "{what}");
+                }
+            } else {
+                fallback += 1;
+                let note = m.method_note.as_deref().unwrap();
+                assert!(
+                    note.contains(if specs.is_empty() {
+                        "without properties"
+                    } else {
+                        "conflict"
+                    }),
+                    "{what}: {note}"
+                );
+            }
+            let j = joint(&m);
+            assert!(m.empty || is_nonblocking(&j), "{what}");
+            let mono_j = joint(&mono);
+            assert!(language_equal(&j, &mono_j).unwrap(), "{what}");
+            assert!(generated_language_equal(&j, &mono_j).unwrap(), "{what}");
+        }
+    }
+    assert!(
+        modular >= 64,
+        "only {modular} modular answers ({fallback} fell back)"
+    );
+}
+
+/// `auto` is monolithic while that fits, and modular (said in the report) once the
+/// monolithic supervisor's product exceeds the state limit but every local one and the
+/// conflict check fit. The separating limit is searched for, not assumed: the smallest one
+/// at which the modular method succeeds must make the monolithic one fail.
+#[test]
+fn auto_turns_modular_beyond_the_state_limit_and_says_so() {
+    let p = load("examples/properties.tdl");
+    let specs = [
+        "NoRestartAfterCollision",
+        "ObstacleAnswered",
+        "SucceedsUnlessFailure",
+    ];
+    let at = |method: Method, max_states: usize| {
+        let o = VerifyOptions {
+            max_states,
+            ..opts(method)
+        };
+        synth(&p, Some("Rooms"), &specs, &o)
+    };
+    let big = at(Method::Auto, 2_000_000).unwrap();
+    assert_eq!(big.method, "monolithic");
+    assert!(big.method_note.is_none());
+    let limit = (1..5_000)
+        .find(|&l| at(Method::Compositional, l).is_ok())
+        .expect("the modular method fits some limit");
+    assert!(
+        at(Method::Monolithic, limit).is_err(),
+        "the case must separate the two"
+    );
+    let s = at(Method::Auto, limit).unwrap();
+    assert!(s.is_modular());
+    assert!(s.method_note.as_deref().unwrap().contains("state limit"));
+    assert!(language_equal(&joint(&s), &joint(&big)).unwrap());
+    // The set's JSON lists one engine automaton per supervisor.
+    let json: serde_json::Value = serde_json::from_str(&s.supervisor_json()).unwrap();
+    assert_eq!(json["method"], "modular");
+    assert_eq!(
+        json["supervisors"].as_array().unwrap().len(),
+        s.supervisors().len()
+    );
+}
