@@ -44,8 +44,8 @@
 //! abstraction it made ([`witness`]), and a path of the root to a blocking state (or to a
 //! `bound` one) is expanded back through them into a trace of the task's events: through
 //! each quotient by delay bisimilarity (a class's step is matched from any member by
-//! `τ* e`), through each product (by the moves it recorded) and through each `;`-like union
-//! (by which operand a state lies in). The trace is one of the flat automaton's, ending in
+//! `τ* e`), through each product and each `::` (by the moves they recorded) and through each
+//! `;`-like union (by which operand a state lies in). The trace is one of the flat automaton's, ending in
 //! a state the root's end state stands for; `tdlkit-verify` tests replay it there.
 //!
 //! Invariant: the result is delay bisimilar to the monolithic [`crate::compile::compile`]
@@ -59,7 +59,7 @@ use tdlkit_automata::Status;
 use crate::ast::{BinOp, BindOp};
 use crate::compile::{
     accessible, accessible_with_order, expand_task, seq, sync_rec, to_automaton, Active,
-    CompileOptions, Compiled, Compiler, Continue, Gen, Node, EPS,
+    AsyncTrace, CompileOptions, Compiled, Compiler, Continue, Gen, Node, EPS,
 };
 
 mod witness;
@@ -303,15 +303,28 @@ impl Walker<'_> {
                         self.union(left, right, None)
                     }
                     BindOp::AsyncRec => {
-                        let mut copies = Vec::new();
+                        let (mut copies, mut ids) = (Vec::new(), Vec::new());
                         for j in 1..=self.c.opts.copies.max(1) {
                             let mut s = slots.to_vec();
                             s.push(j);
-                            copies.push(self.node(r, &s)?.0);
+                            let (g, id) = self.node(r, &s)?;
+                            copies.push(g);
+                            ids.push(id);
                         }
-                        let g = self.c.async_rec(&left.0, &copies)?;
-                        let id = self.record(&g, || RecKind::Opaque("`::`"));
-                        (g, id)
+                        if self.recs.is_none() {
+                            (self.c.async_rec(&left.0, &copies)?, NO_REC)
+                        } else {
+                            let mut trace = AsyncTrace::default();
+                            let g = self
+                                .c
+                                .async_rec_traced(&left.0, &copies, Some(&mut trace))?;
+                            let id = self.record(&g, || RecKind::AsyncRec {
+                                left: left.1,
+                                copies: ids,
+                                trace,
+                            });
+                            (g, id)
+                        }
                     }
                 }
             }

@@ -17,8 +17,8 @@
 //! compositionally once more, keeping its constructions, and the root's shortest path to a
 //! blocking (or `bound`) state is expanded back through them into a trace of the task's
 //! events ([`tdlkit_lang::compile_abstracted_with`]); its spans are the instances active at
-//! its end. Such a trace is not necessarily the shortest of the flat automaton. Through a
-//! `::` the expansion is not implemented, and the finding says that it has no trace and why.
+//! its end. Such a trace is not necessarily the shortest of the flat automaton; should the
+//! expansion fail, the finding says that it has no trace and why.
 //!
 //! [`choose`] is the `auto` rule: compositional when the product bound is beyond the state
 //! limit, else monolithic (the monolithic compile falls back to compositional on `E0020`).

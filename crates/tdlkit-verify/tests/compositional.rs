@@ -87,7 +87,7 @@ fn compositional_agrees_with_monolithic_on_every_example_task() {
         .filter(|p| p.extension().is_some_and(|x| x == "tdl"))
         .collect();
     files.sort();
-    let mut blocking = 0;
+    let (mut blocking, mut bound) = (0, 0);
     for f in files {
         let prog = Program::load(&f);
         assert!(!prog.has_errors(), "{}", f.display());
@@ -98,11 +98,17 @@ fn compositional_agrees_with_monolithic_on_every_example_task() {
                     ..CompileOptions::default()
                 };
                 n += 1;
-                blocking += usize::from(agree(&prog, &t, &opts));
+                let b = agree(&prog, &t, &opts);
+                blocking += usize::from(b);
+                bound += usize::from(witnesses_replay(&prog, &t, &opts, &t, b));
             }
         }
     }
     assert!(n >= 30, "only {n} example tasks");
+    assert!(
+        bound >= 3,
+        "only {bound} example tasks with a bound witness"
+    );
     assert!(blocking >= 3, "only {blocking} blocking example tasks");
 }
 
@@ -110,7 +116,7 @@ fn compositional_agrees_with_monolithic_on_every_example_task() {
 fn compositional_agrees_with_monolithic_on_random_tasks() {
     let mut rng = Rng(0x2545_f491_4f6c_dd1d);
     let (mut i, mut blocking, mut merged) = (0, 0, 0);
-    let (mut expanded, mut through_rec) = (0, 0);
+    let mut bound = 0;
     while i < 400 {
         let procs: Vec<String> = ["P", "Q", "V"]
             .iter()
@@ -137,49 +143,60 @@ fn compositional_agrees_with_monolithic_on_random_tasks() {
             blocking += usize::from(is_blocking);
             let ab = compile_abstracted(&prog, Some("T"), &opts).unwrap();
             merged += usize::from(ab.stats.merged > 0);
-            if is_blocking {
-                let (ok, opaque) = witness_replays(&prog, &opts, &src);
-                expanded += usize::from(ok);
-                through_rec += usize::from(opaque);
-            }
+            bound += usize::from(witnesses_replay(&prog, "T", &opts, &src, is_blocking));
         }
     }
     // Both answers occur, and the abstraction does fire.
     assert!(blocking >= 30, "only {blocking} blocking random tasks");
-    assert!(
-        expanded >= 30 && expanded + through_rec == blocking,
-        "{expanded} expanded and {through_rec} through `::` of {blocking} blocking"
-    );
+    assert!(bound >= 20, "only {bound} bound witnesses checked");
     assert!(
         merged >= 200,
         "the abstraction merged states in only {merged} tasks"
     );
 }
 
-/// The blocking witness expanded through the abstractions of a blocking task replays on
-/// the flat automaton to a blocking state; returns (expanded, not expanded through `::`).
-fn witness_replays(prog: &Program, opts: &CompileOptions, src: &str) -> (bool, bool) {
-    let ab = compile_abstracted_with(prog, Some("T"), opts, true).unwrap();
-    let flat = prog.compile(Some("T"), opts).unwrap();
-    let w = ab
-        .witnesses
-        .iter()
-        .find(|(g, _)| *g == WitnessGoal::Blocking)
-        .unwrap_or_else(|| panic!("a blocking task has a blocking witness:\n{src}"));
-    match &w.1 {
-        Ok(w) => {
+/// The witnesses expanded through the abstractions replay on the flat automaton: the
+/// blocking one to a blocking state (and there is one exactly when the task is blocking),
+/// the bound one (if the root reaches `bound`) to a `bound` state. Returns whether a bound
+/// witness was checked.
+fn witnesses_replay(
+    prog: &Program,
+    task: &str,
+    opts: &CompileOptions,
+    src: &str,
+    blocking: bool,
+) -> bool {
+    let ab = compile_abstracted_with(prog, Some(task), opts, true).unwrap();
+    let flat = prog.compile(Some(task), opts).unwrap();
+    let of = |goal| ab.witnesses.iter().find(|(g, _)| *g == goal);
+    match of(WitnessGoal::Blocking) {
+        None => assert!(!blocking, "a blocking task has a blocking witness:\n{src}"),
+        Some((_, w)) => {
+            assert!(
+                blocking,
+                "a nonblocking task has no blocking witness:\n{src}"
+            );
+            let w = w.as_ref().unwrap_or_else(|why| panic!("{why}:\n{src}"));
             assert!(
                 ends_blocking(&flat.automaton, &w.events),
                 "{:?} does not end blocking:\n{src}",
                 w.events
             );
-            (true, false)
-        }
-        Err(why) => {
-            assert!(why.contains("`::`") && src.contains("::"), "{why}:\n{src}");
-            (false, true)
         }
     }
+    let Some((_, b)) = of(WitnessGoal::Bound) else {
+        return false;
+    };
+    let b = b.as_ref().unwrap_or_else(|why| panic!("{why}:\n{src}"));
+    let a = &flat.automaton;
+    assert!(
+        replay(a, &b.events)
+            .iter()
+            .any(|&s| a.status(s) == Some(Status::Bound)),
+        "{:?} does not reach bound:\n{src}",
+        b.events
+    );
+    true
 }
 
 fn run(prog: &Program, task: &str, method: Method) -> Report {
@@ -193,6 +210,29 @@ fn run(prog: &Program, task: &str, method: Method) -> Report {
 /// Replays `trace` from the initial state of `a` (ε-moves free) and returns whether some
 /// state it can end in reaches no final state.
 fn ends_blocking(a: &Automaton, trace: &[String]) -> bool {
+    let cur = replay(a, trace);
+    let rev = a.reverse();
+    let n = a.num_states();
+    let mut co = vec![false; n];
+    let mut stack: Vec<StateId> = (0..n as u32)
+        .map(StateId)
+        .filter(|&s| a.status(s).is_some())
+        .collect();
+    stack.iter().for_each(|s| co[s.index()] = true);
+    while let Some(s) = stack.pop() {
+        for e in rev.edges(s) {
+            if !co[e.target.index()] {
+                co[e.target.index()] = true;
+                stack.push(e.target);
+            }
+        }
+    }
+    cur.iter().any(|s| !co[s.index()])
+}
+
+/// The states `trace` can end in from the initial state of `a` (ε-moves free); panics if
+/// an event is not enabled.
+fn replay(a: &Automaton, trace: &[String]) -> Vec<StateId> {
     let closure = |set: Vec<StateId>| {
         let mut out = set.clone();
         let mut i = 0;
@@ -224,23 +264,7 @@ fn ends_blocking(a: &Automaton, trace: &[String]) -> bool {
         assert!(!next.is_empty(), "{name} is not enabled");
         cur = closure(next);
     }
-    let rev = a.reverse();
-    let n = a.num_states();
-    let mut co = vec![false; n];
-    let mut stack: Vec<StateId> = (0..n as u32)
-        .map(StateId)
-        .filter(|&s| a.status(s).is_some())
-        .collect();
-    stack.iter().for_each(|s| co[s.index()] = true);
-    while let Some(s) = stack.pop() {
-        for e in rev.edges(s) {
-            if !co[e.target.index()] {
-                co[e.target.index()] = true;
-                stack.push(e.target);
-            }
-        }
-    }
-    cur.iter().any(|s| !co[s.index()])
+    cur
 }
 
 #[test]

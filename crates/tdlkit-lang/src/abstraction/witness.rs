@@ -24,8 +24,10 @@
 //!   junctions between them (ε-edges that stand for no event); each run starts at its
 //!   operand's initial state (`;;` restarts `R`).
 //!
-//! `::` is not expanded (its spawns and slot tuples are not recorded): a witness through a
-//! `::` reports that instead of a trace.
+//! * `R :: S` splits each step by the participants it recorded into runs of `R` and of the
+//!   slots' copies of `S`, replaying the construction's spawn rule (a success of `R` restarts
+//!   `R` and starts a copy in the lowest free slot; a copy's run ends when it terminates),
+//!   and checks the tuple it reaches against the recorded one.
 //!
 //! The expansion only ever follows edges of the generators the walk built, so its result is
 //! a path of the flat automaton (the products and unions are the compiler's own
@@ -36,7 +38,7 @@ use std::collections::VecDeque;
 
 use tdlkit_automata::{EventInfo, Status};
 
-use crate::compile::{Active, Gen, Moved, ProductMove, EPS};
+use crate::compile::{Active, AsyncTrace, Gen, Moved, ProductMove, EMPTY, EPS};
 
 /// The states a witness leads to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -70,8 +72,12 @@ pub(crate) enum RecKind {
     },
     /// Hiding and the quotient over record `input`; `None`: left unabstracted.
     Abstraction { input: usize, view: Option<View> },
-    /// A construction that is not expanded (named).
-    Opaque(&'static str),
+    /// `R :: S` of record `left` (`R`) and the slots' copies of `S`, with its tuples and moves.
+    AsyncRec {
+        left: usize,
+        copies: Vec<usize>,
+        trace: AsyncTrace,
+    },
 }
 
 /// How an abstraction's states stand for its input's.
@@ -231,9 +237,18 @@ fn expand(recs: &[Rec], id: usize, path: &[(u32, u32, u32)]) -> Result<Expanded,
                 .collect(),
             end: rec.gen.prov[last as usize].to_vec(),
         }),
-        RecKind::Opaque(what) => Err(format!(
-            "expanding a trace through {what} is not implemented"
-        )),
+        RecKind::AsyncRec {
+            left,
+            copies,
+            trace,
+        } => split_async(
+            recs,
+            *left,
+            copies,
+            trace,
+            path,
+            rec.gen.status[last as usize],
+        ),
         RecKind::Abstraction { input, view: None } => expand(recs, *input, path),
         RecKind::Abstraction {
             input,
@@ -384,4 +399,134 @@ fn split_union(
         }
     }
     Ok(Expanded { segs, end })
+}
+
+/// The runs of `R :: S` while a path is split: each run's component, path and the path's
+/// step index of each of its steps.
+struct Runs {
+    runs: Vec<(usize, Path, Vec<usize>)>,
+    /// Per component (0: `R`, `j + 1`: slot `j`), its current run.
+    current: Vec<Option<usize>>,
+}
+
+impl Runs {
+    fn start(&mut self, comp: usize, rec: usize) {
+        self.runs.push((rec, Vec::new(), Vec::new()));
+        self.current[comp] = Some(self.runs.len() - 1);
+    }
+}
+
+/// Splits a path of `R :: S` into runs of `R` and of the copies by the recorded moves and
+/// the construction's spawn rule (`Compiler::async_rec`).
+fn split_async(
+    recs: &[Rec],
+    left: usize,
+    copies: &[usize],
+    trace: &AsyncTrace,
+    path: &[(u32, u32, u32)],
+    end_status: Option<Status>,
+) -> Result<Expanded, String> {
+    let k = copies.len();
+    let comp_rec = |c: usize| if c == 0 { left } else { copies[c - 1] };
+    let gen = |c: usize| &recs[comp_rec(c)].gen;
+    let mut runs = Runs {
+        runs: Vec::new(),
+        current: vec![None; k + 1],
+    };
+    let mut t: Vec<u32> = vec![EMPTY; k + 1];
+    t[0] = gen(0).initial;
+    runs.start(0, left);
+    // Which run and which of its steps each path step's participants took.
+    let mut parts_of: Vec<Vec<(usize, usize)>> = Vec::with_capacity(path.len());
+    spawn_if_succeeded(&mut runs, &mut t, recs, left, copies)?;
+    for (i, &(from, e, to)) in path.iter().enumerate() {
+        let row = &trace.moves[from as usize];
+        let m = row
+            .binary_search_by_key(&(e, to), |m| (m.0, m.1))
+            .map_err(|_| "a `::` step without its recorded move".to_owned())?;
+        let mut took = Vec::new();
+        let mut r_moved = false;
+        for &(c, q2) in row[m].2.iter() {
+            let c = c as usize;
+            let run = runs.current[c].ok_or("a `::` move of a component without a run")?;
+            let r = &mut runs.runs[run];
+            r.1.push((t[c], e, q2));
+            r.2.push(i);
+            took.push((run, r.1.len() - 1));
+            t[c] = q2;
+            if c == 0 {
+                r_moved = true;
+            } else if gen(c).status[q2 as usize].is_some() {
+                runs.current[c] = None;
+                t[c] = EMPTY;
+            }
+        }
+        if r_moved {
+            spawn_if_succeeded(&mut runs, &mut t, recs, left, copies)?;
+        }
+        if let Some(want) = &trace.tuples[to as usize] {
+            if want[..] != t[..] {
+                return Err("a `::` step reached another tuple than the recorded one".into());
+            }
+        }
+        parts_of.push(took);
+    }
+    let mut expanded = Vec::with_capacity(runs.runs.len());
+    for (rec, steps, _) in &runs.runs {
+        expanded.push(expand(recs, *rec, steps)?);
+    }
+    let mut segs = Vec::with_capacity(path.len());
+    for (&(_, e, _), took) in path.iter().zip(&parts_of) {
+        let mut seg = Vec::new();
+        for &(run, j) in took {
+            let mut s = expanded[run].segs[j].clone();
+            if e != EPS && took.len() > 1 {
+                s.pop();
+            }
+            seg.extend(s);
+        }
+        if e != EPS && took.len() > 1 {
+            seg.push(e);
+        }
+        segs.push(seg);
+    }
+    let end = if end_status.is_some() {
+        Vec::new()
+    } else {
+        runs.current
+            .iter()
+            .flatten()
+            .flat_map(|&run| expanded[run].end.iter().copied())
+            .collect()
+    };
+    Ok(Expanded { segs, end })
+}
+
+/// The spawn rule: `R` in a success state restarts and starts a copy in the lowest free slot
+/// (a copy whose initial state is final ends at once).
+fn spawn_if_succeeded(
+    runs: &mut Runs,
+    t: &mut [u32],
+    recs: &[Rec],
+    left: usize,
+    copies: &[usize],
+) -> Result<(), String> {
+    let r = &recs[left].gen;
+    if r.status[t[0] as usize] != Some(Status::Success) {
+        return Ok(());
+    }
+    let Some(j) = (0..copies.len()).find(|&j| t[j + 1] == EMPTY) else {
+        // Every slot taken: the construction's `bound` terminal, where the path ends.
+        return Ok(());
+    };
+    t[0] = r.initial;
+    runs.start(0, left);
+    let c = &recs[copies[j]].gen;
+    runs.start(j + 1, copies[j]);
+    if c.status[c.initial as usize].is_none() {
+        t[j + 1] = c.initial;
+    } else {
+        runs.current[j + 1] = None;
+    }
+    Ok(())
 }

@@ -96,6 +96,19 @@ pub(crate) enum Moved {
     Both,
 }
 
+/// One move of `R :: S`, as [`Compiler::async_rec_traced`] records it: `(event, target,
+/// participants as (component, its state after the move))`, component 0 being `R` and
+/// `j + 1` slot `j`'s copy.
+pub(crate) type AsyncMove = (u32, u32, Box<[(u32, u32)]>);
+
+/// What [`Compiler::async_rec_traced`] records: per state its tuple `[r, slot₁, …]` (slots
+/// [`EMPTY`] when free; `None` for the terminal states) and its moves.
+#[derive(Debug, Default)]
+pub(crate) struct AsyncTrace {
+    pub(crate) tuples: Vec<Option<Box<[u32]>>>,
+    pub(crate) moves: Vec<Vec<AsyncMove>>,
+}
+
 /// One move of a product, as [`Compiler::product_traced`] records it: `(event, target,
 /// operands that moved, left operand's state after, right operand's state after)`.
 pub(crate) type ProductMove = (u32, u32, Moved, u32, u32);
@@ -438,6 +451,17 @@ impl<'p> Compiler<'p> {
 
     /// `R :: S` with `copies[j]` the copy of `S` for slot `j + 1`.
     pub(crate) fn async_rec(&mut self, r: &Gen, copies: &[Gen]) -> Result<Gen, Diagnostic> {
+        self.async_rec_traced(r, copies, None)
+    }
+
+    /// [`Compiler::async_rec`], recording in `trace` (when given) each state's tuple and
+    /// each move's participants, for witness expansion.
+    pub(crate) fn async_rec_traced(
+        &mut self,
+        r: &Gen,
+        copies: &[Gen],
+        mut trace: Option<&mut AsyncTrace>,
+    ) -> Result<Gen, Diagnostic> {
         let k = copies.len();
         let lr = self.live.ids(r, &self.instances);
         let lc: Vec<Vec<u32>> = copies
@@ -536,16 +560,19 @@ impl<'p> Compiler<'p> {
             head += 1;
             let r_live = r.status[key[0] as usize].is_none();
             let mut out: Vec<(u32, u32)> = Vec::new();
+            let mut mv: Vec<AsyncMove> = Vec::new();
+            let tracing = trace.is_some();
             // ε moves, one component at a time.
             if r_live {
                 for &(e, r2) in &r.trans[key[0] as usize] {
                     if e == EPS {
                         let mut t = key.to_vec();
                         t[0] = r2;
-                        out.push((
-                            EPS,
-                            resolve(&mut g, &mut term, &mut index, &mut queue, t, true, &[]),
-                        ));
+                        let to = resolve(&mut g, &mut term, &mut index, &mut queue, t, true, &[]);
+                        out.push((EPS, to));
+                        if tracing {
+                            mv.push((EPS, to, Box::new([(0, r2)])));
+                        }
                     }
                 }
             }
@@ -558,10 +585,11 @@ impl<'p> Compiler<'p> {
                     if e == EPS {
                         let mut t = key.to_vec();
                         t[j + 1] = q2;
-                        out.push((
-                            EPS,
-                            resolve(&mut g, &mut term, &mut index, &mut queue, t, false, &[j]),
-                        ));
+                        let to = resolve(&mut g, &mut term, &mut index, &mut queue, t, false, &[j]);
+                        out.push((EPS, to));
+                        if tracing {
+                            mv.push((EPS, to, Box::new([(j as u32 + 1, q2)])));
+                        }
                     }
                 }
             }
@@ -627,12 +655,21 @@ impl<'p> Compiler<'p> {
                         .filter(|(c, _)| *c > 0)
                         .map(|(c, _)| c - 1)
                         .collect();
-                    out.push((
-                        e,
-                        resolve(
-                            &mut g, &mut term, &mut index, &mut queue, t, r_moved, &moved,
-                        ),
-                    ));
+                    let to = resolve(
+                        &mut g, &mut term, &mut index, &mut queue, t, r_moved, &moved,
+                    );
+                    out.push((e, to));
+                    if tracing {
+                        mv.push((
+                            e,
+                            to,
+                            parts
+                                .iter()
+                                .enumerate()
+                                .map(|(pi, (c, succ))| (*c as u32, succ[idx[pi]]))
+                                .collect(),
+                        ));
+                    }
                     // Next combination.
                     let mut d = 0;
                     while d < parts.len() {
@@ -651,9 +688,23 @@ impl<'p> Compiler<'p> {
             out.sort_unstable();
             out.dedup();
             g.trans[from as usize] = out;
+            if let Some(tr) = trace.as_deref_mut() {
+                mv.sort_by_key(|m| (m.0, m.1));
+                mv.dedup_by_key(|m| (m.0, m.1));
+                if tr.moves.len() <= from as usize {
+                    tr.moves.resize(from as usize + 1, Vec::new());
+                    tr.tuples.resize(from as usize + 1, None);
+                }
+                tr.moves[from as usize] = mv;
+                tr.tuples[from as usize] = Some(key.clone());
+            }
             if g.len() > self.opts.max_states {
                 return Err(self.too_large());
             }
+        }
+        if let Some(tr) = trace {
+            tr.moves.resize(g.len(), Vec::new());
+            tr.tuples.resize(g.len(), None);
         }
         Ok(g)
     }

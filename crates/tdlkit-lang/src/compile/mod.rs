@@ -52,7 +52,7 @@ use crate::span::{FileId, Span};
 /// The ε label inside [`Gen`].
 pub(crate) const EPS: u32 = u32::MAX;
 /// An empty `::` slot.
-const EMPTY: u32 = u32::MAX;
+pub(crate) const EMPTY: u32 = u32::MAX;
 /// Deepest nesting of task uses inlined into one another.
 pub const MAX_TASK_DEPTH: usize = 64;
 
@@ -171,7 +171,8 @@ mod live;
 pub(crate) use expand::Expander;
 pub use expand::Node;
 pub(crate) use gen::{
-    accessible, accessible_with_order, seq, sync_rec, Compiler, Continue, Gen, Moved, ProductMove,
+    accessible, accessible_with_order, seq, sync_rec, AsyncTrace, Compiler, Continue, Gen, Moved,
+    ProductMove,
 };
 
 /// Compiles `task` (or the root file's only task) of a checked program.
