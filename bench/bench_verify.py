@@ -1,8 +1,9 @@
 """Benchmarks: `tdl verify` by the compositional method against the monolithic one on the
 same tasks, in the same run (docs/verify.md, "Verification at scale").
 
-Tasks: the 101-behaviour network `bench/network.tdl` task Quick, and the paper's MultiRoom
-(`examples/paper.tdl`) with `--copies` 3, 5 and 8. Each method runs as its own
+Tasks: the 101-behaviour network `bench/network.tdl` task Quick, the paper's MultiRoom
+(`examples/paper.tdl`) with `--copies` 3, 5 and 8, and the blocking wide `||` of
+`bench/conflict.tdl` (its witness expanded through the abstractions). Each method runs as its own
 `tdl verify --format json` child process (wall clock of the whole command, the best of
 ``--repeat`` for the compositional one, one run for the monolithic one, which is stopped
 after ``--timeout`` seconds). The table gives the answer (blocking or not, errors and
@@ -66,9 +67,16 @@ def verify(file: str, task: str, copies: int, method: str, timeout: float, repea
         errs = sum(f["severity"] == "error" for f in r["findings"])
         warns = sum(f["severity"] == "warning" for f in r["findings"])
         blocking = any(k in ("deadlock", "livelock", "blocking") for k in kinds)
+        traces = [
+            len(f["trace"])
+            for f in r["findings"]
+            if f["kind"] in ("deadlock", "livelock", "blocking") and "untraced" not in f
+        ]
+        witness = f", witness of {min(traces)} events" if traces else ""
         run = Run(
             dt,
-            f"{'blocking' if blocking else 'nonblocking'}, {errs} error(s), {warns} warning(s)",
+            f"{'blocking' if blocking else 'nonblocking'}, {errs} error(s), {warns} warning(s)"
+            + witness,
             r["states"],
             r["largest"],
         )
@@ -104,6 +112,7 @@ def main(argv: list[str] | None = None) -> int:
     plan = [("bench/network.tdl", "Quick", 3)] + [
         ("examples/paper.tdl", "MultiRoom", k) for k in (3, 5, 8)
     ]
+    plan.append(("bench/conflict.tdl", "Conflict", 3))
     rows: list[tuple[str, str, Run]] = []
     for file, task, k in plan:
         name = f"{task} (`{file}`, --copies {k})"
@@ -123,7 +132,9 @@ run, stopped after {args.timeout:.0f} s). "states" is the abstracted task's auto
 (compositional) or the flat automaton (monolithic); "largest" the largest automaton built
 on the way (compositional: one composition step before its abstraction). The
 compositional method answers nonblocking, reachable success and the `::` bound only, and
-lists what it leaves unanswered (docs/verify.md).
+lists what it leaves unanswered (docs/verify.md); a blocking answer beyond the flat limit
+carries a witness expanded back through the abstractions (its length in events is given;
+the monolithic one is the shortest).
 
 Machine (shared: other engineers' jobs ran beside this one):
 

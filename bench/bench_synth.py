@@ -1,0 +1,174 @@
+"""Benchmarks: `tdl synth` monolithic against modular (`--modular`) on the same task and
+properties, and libFAUDES `SupCon` on the same plant and specification, in the same run
+(docs/verify.md, "Modular supervisors").
+
+Rows: the paper's Rooms task (`examples/properties.tdl`, `--copies` 2 and 3) against sets of
+its properties. tdlkit's times are in-process `_core.synth_task` calls (the plant's subset
+construction and the disablement report included), the best of ``--repeat``; libFAUDES
+times `SupCon` alone on tdlkit's determinised plant and its product of the property
+observers (self-looped to the plant's alphabet, not timed). Each row checks that the
+modular set's joint behaviour with the plant has the marked and generated languages of the
+monolithic supervisor, and that libFAUDES' supervisor has those of tdlkit's monolithic one.
+
+Usage::
+
+    python bench/bench_synth.py                        # table to stdout
+    python bench/bench_synth.py --write docs/benchmarks.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import sys
+import time
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+
+import bench_automata as BA
+import faudes_bridge as fb
+import tdlkit
+from _sections import replace_section
+from tdlkit import _core
+from tdlkit import automata as A
+from tdlkit.automaton import Automaton
+
+BEGIN, END = "<!-- synth-modular -->", "<!-- /synth-modular -->"
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@dataclass
+class Row:
+    task: str
+    specs: list[str]
+    plant: int
+    mono_states: int
+    mono_s: float
+    mod_sizes: list[int]
+    mod_s: float
+    method: str
+    faudes_s: float
+
+
+def _timed(fn, repeat: int):  # type: ignore[no-untyped-def]
+    best, out = float("inf"), None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def bench(prog: tdlkit.Program, task: str, specs: list[str], copies: int, repeat: int) -> Row:
+    def call(method: str):  # type: ignore[no-untyped-def]
+        return _core.synth_task(prog._inner, task, specs, copies, False, method)
+
+    mono_s, mono = _timed(lambda: call("monolithic"), repeat)
+    mod_s, mod = _timed(lambda: call("modular"), repeat)
+    mono_report, mod_report = json.loads(mono[0]), json.loads(mod[0])
+    sup = Automaton.from_json(mono[2])
+    plant, spec = Automaton.from_json(mono[5]), Automaton.from_json(mono[6])
+    members = (
+        [Automaton.from_dict(x) for x in json.loads(mod[2])["supervisors"]]
+        if mod_report["method"] == "modular"
+        else [Automaton.from_json(mod[2])]
+    )
+    joint = A.product(plant, *members)
+    if not (A.language_equal(joint, sup) and A.language_equal(joint, sup, generated=True)):
+        raise SystemExit(f"{task} {specs}: the modular set differs from the monolithic supervisor")
+    names = set(spec.event_names)
+    missing = [(e["name"], e["controllable"]) for e in plant.events if e["name"] not in names]
+    fp = fb.to_faudes(plant.to_dict())
+    fk = fb.to_faudes(A.inverse_project(spec, missing).to_dict())
+    t0 = time.perf_counter()
+    theirs = fb.supcon(fp, fk)
+    faudes_s = time.perf_counter() - t0
+    ours = fb.to_faudes(sup.to_dict())
+    if not (fb.marked_equal(ours, theirs) and fb.generated_equal(ours, theirs)):
+        raise SystemExit(f"{task} {specs}: libFAUDES' SupCon differs")
+    return Row(
+        task=f"{task} (--copies {copies})",
+        specs=specs,
+        plant=mono_report["plant_states"],
+        mono_states=mono_report["supervisor_states"],
+        mono_s=mono_s,
+        mod_sizes=mod_report["supervisor_sizes"],
+        mod_s=mod_s,
+        method=mod_report["method"],
+        faudes_s=faudes_s,
+    )
+
+
+def table(rows: list[Row]) -> str:
+    lines = [
+        "| task | properties | plant states | monolithic: states, s | modular: states, s "
+        "| libFAUDES SupCon (s) | joint = monolithic |",
+        "|---|---|---:|---:|---:|---:|---|",
+    ]
+    for r in rows:
+        sizes = " + ".join(f"{x:,}" for x in r.mod_sizes)
+        what = "" if r.method == "modular" else f" ({r.method}: conflict)"
+        lines.append(
+            f"| {r.task} | {', '.join(r.specs)} | {r.plant:,} | {r.mono_states:,}, "
+            f"{r.mono_s:.4f} | {sizes}, {r.mod_s:.4f}{what} | {r.faudes_s:.4f} | yes |"
+        )
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--write", metavar="PATH", help="replace this section in PATH")
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args(argv)
+    load_start = BA._loadavg()
+    command = "python bench/bench_synth.py" + (
+        " " + shlex.join(sys.argv[1:]) if len(sys.argv) > 1 else ""
+    )
+    prog = tdlkit.load(ROOT / "examples" / "properties.tdl")
+    sets = [
+        ["GoToBeforeDetect", "BumperFirst"],
+        ["NoRestartAfterCollision", "ObstacleAnswered", "SucceedsUnlessFailure"],
+        ["NoServoWhileGoTo", "GoToBeforeDetect", "BumperFirst", "ObstacleAnswered"],
+    ]
+    rows = []
+    for copies in (2, 3):
+        for specs in sets:
+            rows.append(bench(prog, "Rooms", specs, copies, args.repeat))
+            print(table(rows[-1:]).splitlines()[-1], flush=True)
+    info = BA.machine_info()
+    machine = "\n".join(f"- {k}: {v}" for k, v in info.items())
+    when = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
+    text = f"""{BEGIN}
+## Modular supervisors in `tdl synth`
+
+Produced by `{command}` on {when}. tdlkit: in-process `tdl synth` (monolithic, and
+`--modular`: one supervisor per property, local modular control with the compositional
+conflict check), the best of {args.repeat}, plant determinisation and the disablement
+report included; libFAUDES: `SupCon` alone on the same determinised plant and property
+product. Every row checked: the modular set with the plant has the monolithic supervisor's
+marked and generated languages, and so has libFAUDES' supervisor. The plant is one
+component (the task), so each local plant is the whole plant and the modular method saves
+only the product of the properties (docs/verify.md).
+
+Machine (shared: other engineers' jobs ran beside this one):
+
+- load average (1, 5, 15 min), start of run: {load_start}
+{machine}
+
+{table(rows)}
+{END}
+"""
+    if args.write:
+        replace_section(args.write, BEGIN, END, text)
+    else:
+        print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
