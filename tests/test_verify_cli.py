@@ -215,3 +215,36 @@ def test_modular_supervisors_run_as_the_monolithic_one(tmp_path: Path) -> None:
         "--no-figure",
     )
     assert code == 0, text
+
+
+def test_a_blocking_task_beyond_the_flat_limit_gets_an_expanded_trace() -> None:
+    net = ROOT / "bench" / "conflict.tdl"
+    code, out = invoke("verify", str(net), "--task", "Conflict", "--format", "json")
+    assert code == 1, out
+    report = json.loads(out)
+    assert report["method"] == "compositional"
+    (b,) = [f for f in report["findings"] if f["kind"] == "blocking"]
+    assert "untraced" not in b and b["trace"], b
+    labels = " ".join(s["label"] for s in b["spans"])
+    assert "`Ask1` is in `a0`" in labels and "`Tell1` is in `t0`" in labels
+    code, text = invoke("verify", str(net), "--task", "Conflict")
+    assert code == 1 and "trace: none" not in text and "expanded back" in text
+
+
+def test_a_malformed_supervisor_set_is_a_clear_error(tmp_path: Path) -> None:
+    bad = tmp_path / "set.json"
+    bad.write_text('{"method": "modular", "supervisors": 3}')
+    code, out = invoke(
+        "run",
+        str(PAPER),
+        "--task",
+        "Agent",
+        "--world",
+        "grasp-lab",
+        "--supervisor",
+        str(bad),
+        "--no-figure",
+        "--out",
+        str(tmp_path / "r"),
+    )
+    assert code == 1 and "supervisors" in out and str(bad) in out, out
