@@ -9,7 +9,9 @@ use std::path::PathBuf;
 
 use tdlkit_automata::{Automaton, StateId, Status};
 use tdlkit_lang::testing::{random_process, Rng, RSU};
-use tdlkit_lang::{compile_abstracted, CompileOptions, Program};
+use tdlkit_lang::{
+    compile_abstracted, compile_abstracted_with, CompileOptions, Program, WitnessGoal,
+};
 use tdlkit_verify::{verify, Kind, Method, Report, VerifyOptions};
 
 fn root() -> PathBuf {
@@ -87,7 +89,7 @@ fn compositional_agrees_with_monolithic_on_every_example_task() {
     // The campaigns' tasks ship in the package, beside the series that run them.
     files.push(root().join("python/tdlkit/data/series/campaigns.tdl"));
     files.sort();
-    let mut blocking = 0;
+    let (mut blocking, mut bound) = (0, 0);
     for f in files {
         let prog = Program::load(&f);
         assert!(!prog.has_errors(), "{}", f.display());
@@ -98,11 +100,17 @@ fn compositional_agrees_with_monolithic_on_every_example_task() {
                     ..CompileOptions::default()
                 };
                 n += 1;
-                blocking += usize::from(agree(&prog, &t, &opts));
+                let b = agree(&prog, &t, &opts);
+                blocking += usize::from(b);
+                bound += usize::from(witnesses_replay(&prog, &t, &opts, &t, b));
             }
         }
     }
     assert!(n >= 30, "only {n} example tasks");
+    assert!(
+        bound >= 3,
+        "only {bound} example tasks with a bound witness"
+    );
     assert!(blocking >= 3, "only {blocking} blocking example tasks");
 }
 
@@ -110,6 +118,7 @@ fn compositional_agrees_with_monolithic_on_every_example_task() {
 fn compositional_agrees_with_monolithic_on_random_tasks() {
     let mut rng = Rng(0x2545_f491_4f6c_dd1d);
     let (mut i, mut blocking, mut merged) = (0, 0, 0);
+    let mut bound = 0;
     while i < 400 {
         let procs: Vec<String> = ["P", "Q", "V"]
             .iter()
@@ -132,17 +141,64 @@ fn compositional_agrees_with_monolithic_on_random_tasks() {
             };
             let r = std::panic::catch_unwind(|| agree(&prog, "T", &opts));
             assert!(r.is_ok(), "random task {i}, k = {k}:\n{src}");
-            blocking += usize::from(r.unwrap());
+            let is_blocking = r.unwrap();
+            blocking += usize::from(is_blocking);
             let ab = compile_abstracted(&prog, Some("T"), &opts).unwrap();
             merged += usize::from(ab.stats.merged > 0);
+            bound += usize::from(witnesses_replay(&prog, "T", &opts, &src, is_blocking));
         }
     }
     // Both answers occur, and the abstraction does fire.
     assert!(blocking >= 30, "only {blocking} blocking random tasks");
+    assert!(bound >= 20, "only {bound} bound witnesses checked");
     assert!(
         merged >= 200,
         "the abstraction merged states in only {merged} tasks"
     );
+}
+
+/// The witnesses expanded through the abstractions replay on the flat automaton: the
+/// blocking one to a blocking state (and there is one exactly when the task is blocking),
+/// the bound one (if the root reaches `bound`) to a `bound` state. Returns whether a bound
+/// witness was checked.
+fn witnesses_replay(
+    prog: &Program,
+    task: &str,
+    opts: &CompileOptions,
+    src: &str,
+    blocking: bool,
+) -> bool {
+    let ab = compile_abstracted_with(prog, Some(task), opts, true).unwrap();
+    let flat = prog.compile(Some(task), opts).unwrap();
+    let of = |goal| ab.witnesses.iter().find(|(g, _)| *g == goal);
+    match of(WitnessGoal::Blocking) {
+        None => assert!(!blocking, "a blocking task has a blocking witness:\n{src}"),
+        Some((_, w)) => {
+            assert!(
+                blocking,
+                "a nonblocking task has no blocking witness:\n{src}"
+            );
+            let w = w.as_ref().unwrap_or_else(|why| panic!("{why}:\n{src}"));
+            assert!(
+                ends_blocking(&flat.automaton, &w.events),
+                "{:?} does not end blocking:\n{src}",
+                w.events
+            );
+        }
+    }
+    let Some((_, b)) = of(WitnessGoal::Bound) else {
+        return false;
+    };
+    let b = b.as_ref().unwrap_or_else(|why| panic!("{why}:\n{src}"));
+    let a = &flat.automaton;
+    assert!(
+        replay(a, &b.events)
+            .iter()
+            .any(|&s| a.status(s) == Some(Status::Bound)),
+        "{:?} does not reach bound:\n{src}",
+        b.events
+    );
+    true
 }
 
 fn run(prog: &Program, task: &str, method: Method) -> Report {
@@ -156,6 +212,29 @@ fn run(prog: &Program, task: &str, method: Method) -> Report {
 /// Replays `trace` from the initial state of `a` (ε-moves free) and returns whether some
 /// state it can end in reaches no final state.
 fn ends_blocking(a: &Automaton, trace: &[String]) -> bool {
+    let cur = replay(a, trace);
+    let rev = a.reverse();
+    let n = a.num_states();
+    let mut co = vec![false; n];
+    let mut stack: Vec<StateId> = (0..n as u32)
+        .map(StateId)
+        .filter(|&s| a.status(s).is_some())
+        .collect();
+    stack.iter().for_each(|s| co[s.index()] = true);
+    while let Some(s) = stack.pop() {
+        for e in rev.edges(s) {
+            if !co[e.target.index()] {
+                co[e.target.index()] = true;
+                stack.push(e.target);
+            }
+        }
+    }
+    cur.iter().any(|s| !co[s.index()])
+}
+
+/// The states `trace` can end in from the initial state of `a` (ε-moves free); panics if
+/// an event is not enabled.
+fn replay(a: &Automaton, trace: &[String]) -> Vec<StateId> {
     let closure = |set: Vec<StateId>| {
         let mut out = set.clone();
         let mut i = 0;
@@ -187,23 +266,7 @@ fn ends_blocking(a: &Automaton, trace: &[String]) -> bool {
         assert!(!next.is_empty(), "{name} is not enabled");
         cur = closure(next);
     }
-    let rev = a.reverse();
-    let n = a.num_states();
-    let mut co = vec![false; n];
-    let mut stack: Vec<StateId> = (0..n as u32)
-        .map(StateId)
-        .filter(|&s| a.status(s).is_some())
-        .collect();
-    stack.iter().for_each(|s| co[s.index()] = true);
-    while let Some(s) = stack.pop() {
-        for e in rev.edges(s) {
-            if !co[e.target.index()] {
-                co[e.target.index()] = true;
-                stack.push(e.target);
-            }
-        }
-    }
-    cur.iter().any(|s| !co[s.index()])
+    cur
 }
 
 #[test]
@@ -250,12 +313,14 @@ fn the_network_task_is_verified_compositionally_by_auto() {
     assert!(verify(&prog, Some("Quick"), &opts).is_err());
 }
 
-/// Beyond the flat limit a blocking answer has no trace, and says why.
+/// Beyond the flat limit (2^30 interleavings of the waits) a blocking answer still has a
+/// trace, expanded through the abstractions: every wait ends, then `Stuck` can succeed at
+/// once or take `go` into a loop it never leaves (a livelock); the spans point at `Stuck`.
 #[test]
-fn a_blocking_task_beyond_the_flat_limit_says_it_has_no_trace() {
+fn a_blocking_task_beyond_the_flat_limit_has_an_expanded_trace() {
     let waits = vec!["Wait(1)"; 30].join(" || ");
     let src = format!(
-        "process Stuck {{ initial s0; s0 -go-> s1; s1 -go-> s0; s4 -ok-> s2; s4 -fail-> s3; \
+        "process Stuck {{ initial s0; s0 -ok-> s2; s0 -go-> s1; s1 -go-> s4; s4 -go-> s1; \
          success s2; failure s3; }}\nT := ({waits}) ; Stuck;"
     );
     let prog = Program::from_source(&src, "stuck.tdl");
@@ -264,14 +329,73 @@ fn a_blocking_task_beyond_the_flat_limit_says_it_has_no_trace() {
     assert_eq!(r.method, "compositional");
     let b: Vec<_> = r.of_kind(Kind::Blocking).collect();
     assert_eq!(b.len(), 1, "{}", r.to_json());
-    assert!(b[0]
-        .untraced
-        .as_deref()
-        .unwrap()
-        .contains("not implemented"));
+    assert!(b[0].untraced.is_none(), "{:?}", b[0].untraced);
+    assert_eq!(b[0].trace.len(), 61, "{:?}", b[0].trace);
+    assert_eq!(b[0].trace.last().map(String::as_str), Some("Stuck1.go"));
+    for i in 1..=30 {
+        for ev in ["start", "done"] {
+            let name = format!("Wait{i}.{ev}");
+            assert!(b[0].trace.contains(&name), "{name} in {:?}", b[0].trace);
+        }
+    }
+    assert!(
+        b[0].spans.iter().any(|s| s.label.contains("`Stuck1`")),
+        "{:?}",
+        b[0].spans
+    );
     assert!(r.has_errors(false));
     let text = r.render(prog.sources(), false);
-    assert!(text.contains("trace: none"), "{text}");
+    assert!(text.contains("trace: Wait"), "{text}");
+}
+
+/// A wide `||` whose conflict (two behaviours each waiting for the other's event) only
+/// shows after the others' silent work, beyond a state limit of 3,000: the expanded trace
+/// replays on the flat automaton (compiled without that limit) to a blocking state.
+#[test]
+fn a_wide_conflict_beyond_the_limit_has_a_trace_that_replays_on_the_flat_automaton() {
+    let side = ["Wait(1)"; 8].join(" || ");
+    let src = format!(
+        "process Ask {{ shared yes, no; initial a0; a0 -yes-> a1; a1 -no-> as; success as; \
+         failure af; }}\n\
+         process Tell {{ shared yes, no; initial t0; t0 -no-> t1; t1 -yes-> ts; success ts; \
+         failure tf; }}\n\
+         T := ({side}) || (Wait(1) ; Ask) || Tell;"
+    );
+    let prog = Program::from_source(&src, "wide.tdl");
+    assert!(
+        !prog.has_errors(),
+        "{}",
+        prog.render_diagnostics(Default::default())
+    );
+    let opts = VerifyOptions {
+        max_states: 3_000,
+        ..VerifyOptions::default()
+    };
+    let flat = prog
+        .compile(Some("T"), &CompileOptions::default())
+        .expect("the flat automaton fits the default limit");
+    assert!(flat.automaton.num_states() > opts.max_states);
+    let r = verify(&prog, Some("T"), &opts).expect("verifies compositionally");
+    assert_eq!(r.method, "compositional");
+    let b: Vec<_> = r.of_kind(Kind::Blocking).collect();
+    assert_eq!(b.len(), 1, "{}", r.to_json());
+    assert!(b[0].untraced.is_none());
+    assert!(
+        ends_blocking(&flat.automaton, &b[0].trace),
+        "{:?}",
+        b[0].trace
+    );
+    assert!(
+        b[0].spans.iter().any(|s| s.label.contains("`Ask1`")),
+        "{:?} {:?}",
+        b[0].trace,
+        b[0].spans
+    );
+    assert!(
+        b[0].spans.iter().any(|s| s.label.contains("`Tell1`")),
+        "{:?}",
+        b[0].spans
+    );
 }
 
 /// The live alphabet is part of the label: `A`'s states must not merge with `B`'s first

@@ -88,12 +88,30 @@ pub(crate) struct Compiler<'p> {
     live: LiveTable,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Moved {
+/// Which operands of a product take part in a move.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Moved {
     Left,
     Right,
     Both,
 }
+
+/// One move of `R :: S`, as [`Compiler::async_rec_traced`] records it: `(event, target,
+/// participants as (component, its state after the move))`, component 0 being `R` and
+/// `j + 1` slot `j`'s copy.
+pub(crate) type AsyncMove = (u32, u32, Box<[(u32, u32)]>);
+
+/// What [`Compiler::async_rec_traced`] records: per state its tuple `[r, slot₁, …]` (slots
+/// [`EMPTY`] when free; `None` for the terminal states) and its moves.
+#[derive(Debug, Default)]
+pub(crate) struct AsyncTrace {
+    pub(crate) tuples: Vec<Option<Box<[u32]>>>,
+    pub(crate) moves: Vec<Vec<AsyncMove>>,
+}
+
+/// One move of a product, as [`Compiler::product_traced`] records it: `(event, target,
+/// operands that moved, left operand's state after, right operand's state after)`.
+pub(crate) type ProductMove = (u32, u32, Moved, u32, u32);
 
 /// Lazily created terminal states of a product, one per status.
 #[derive(Default)]
@@ -305,6 +323,20 @@ impl<'p> Compiler<'p> {
     /// live alphabets: from `(r, s)` an event in `L(r) ∩ L(s)` needs both, one in only
     /// one of them moves that component alone (SPEC §2).
     pub(crate) fn product(&mut self, r: &Gen, s: &Gen, disabling: bool) -> Result<Gen, Diagnostic> {
+        self.product_traced(r, s, disabling, None)
+    }
+
+    /// [`Compiler::product`], recording in `moves` (when given) every state's moves with
+    /// the operands' states after them, in the order of the state's transitions (one move
+    /// per distinct `(event, target)`): what a witness expansion needs to split a path of
+    /// the product into paths of its operands.
+    pub(crate) fn product_traced(
+        &mut self,
+        r: &Gen,
+        s: &Gen,
+        disabling: bool,
+        mut moves: Option<&mut Vec<Vec<ProductMove>>>,
+    ) -> Result<Gen, Diagnostic> {
         let lr = self.live.ids(r, &self.instances);
         let ls = self.live.ids(s, &self.instances);
         let live = &self.live;
@@ -358,11 +390,16 @@ impl<'p> Compiler<'p> {
             let s_live = s.status[sq as usize].is_none();
             let (lrq, lsq) = (lr[rq as usize], ls[sq as usize]);
             let mut out: Vec<(u32, u32)> = Vec::new();
+            let mut mv: Vec<ProductMove> = Vec::new();
+            let tracing = moves.is_some();
             if r_live {
                 for &(e, r2) in &r.trans[rq as usize] {
                     if e == EPS || !live.has(lsq, e) {
                         let t = target(&mut g, &mut index, &mut queue, r2, sq, Some(Moved::Left));
                         out.push((e, t));
+                        if tracing {
+                            mv.push((e, t, Moved::Left, r2, sq));
+                        }
                     } else {
                         for &(e2, s2) in &s.trans[sq as usize] {
                             if e2 == e {
@@ -375,6 +412,9 @@ impl<'p> Compiler<'p> {
                                     Some(Moved::Both),
                                 );
                                 out.push((e, t));
+                                if tracing {
+                                    mv.push((e, t, Moved::Both, r2, s2));
+                                }
                             }
                         }
                     }
@@ -385,21 +425,46 @@ impl<'p> Compiler<'p> {
                     if e == EPS || !live.has(lrq, e) {
                         let t = target(&mut g, &mut index, &mut queue, rq, s2, Some(Moved::Right));
                         out.push((e, t));
+                        if tracing {
+                            mv.push((e, t, Moved::Right, rq, s2));
+                        }
                     }
                 }
             }
             out.sort_unstable();
             out.dedup();
             g.trans[from as usize] = out;
+            if let Some(m) = moves.as_deref_mut() {
+                mv.sort_by_key(|&(e, t, ..)| (e, t));
+                mv.dedup_by_key(|&mut (e, t, ..)| (e, t));
+                if m.len() <= from as usize {
+                    m.resize(from as usize + 1, Vec::new());
+                }
+                m[from as usize] = mv;
+            }
             if g.len() > self.opts.max_states {
                 return Err(self.too_large());
             }
+        }
+        if let Some(m) = moves {
+            m.resize(g.len(), Vec::new());
         }
         Ok(g)
     }
 
     /// `R :: S` with `copies[j]` the copy of `S` for slot `j + 1`.
     pub(crate) fn async_rec(&mut self, r: &Gen, copies: &[Gen]) -> Result<Gen, Diagnostic> {
+        self.async_rec_traced(r, copies, None)
+    }
+
+    /// [`Compiler::async_rec`], recording in `trace` (when given) each state's tuple and
+    /// each move's participants, for witness expansion.
+    pub(crate) fn async_rec_traced(
+        &mut self,
+        r: &Gen,
+        copies: &[Gen],
+        mut trace: Option<&mut AsyncTrace>,
+    ) -> Result<Gen, Diagnostic> {
         let k = copies.len();
         let lr = self.live.ids(r, &self.instances);
         let lc: Vec<Vec<u32>> = copies
@@ -498,16 +563,19 @@ impl<'p> Compiler<'p> {
             head += 1;
             let r_live = r.status[key[0] as usize].is_none();
             let mut out: Vec<(u32, u32)> = Vec::new();
+            let mut mv: Vec<AsyncMove> = Vec::new();
+            let tracing = trace.is_some();
             // ε moves, one component at a time.
             if r_live {
                 for &(e, r2) in &r.trans[key[0] as usize] {
                     if e == EPS {
                         let mut t = key.to_vec();
                         t[0] = r2;
-                        out.push((
-                            EPS,
-                            resolve(&mut g, &mut term, &mut index, &mut queue, t, true, &[]),
-                        ));
+                        let to = resolve(&mut g, &mut term, &mut index, &mut queue, t, true, &[]);
+                        out.push((EPS, to));
+                        if tracing {
+                            mv.push((EPS, to, Box::new([(0, r2)])));
+                        }
                     }
                 }
             }
@@ -520,10 +588,11 @@ impl<'p> Compiler<'p> {
                     if e == EPS {
                         let mut t = key.to_vec();
                         t[j + 1] = q2;
-                        out.push((
-                            EPS,
-                            resolve(&mut g, &mut term, &mut index, &mut queue, t, false, &[j]),
-                        ));
+                        let to = resolve(&mut g, &mut term, &mut index, &mut queue, t, false, &[j]);
+                        out.push((EPS, to));
+                        if tracing {
+                            mv.push((EPS, to, Box::new([(j as u32 + 1, q2)])));
+                        }
                     }
                 }
             }
@@ -589,12 +658,21 @@ impl<'p> Compiler<'p> {
                         .filter(|(c, _)| *c > 0)
                         .map(|(c, _)| c - 1)
                         .collect();
-                    out.push((
-                        e,
-                        resolve(
-                            &mut g, &mut term, &mut index, &mut queue, t, r_moved, &moved,
-                        ),
-                    ));
+                    let to = resolve(
+                        &mut g, &mut term, &mut index, &mut queue, t, r_moved, &moved,
+                    );
+                    out.push((e, to));
+                    if tracing {
+                        mv.push((
+                            e,
+                            to,
+                            parts
+                                .iter()
+                                .enumerate()
+                                .map(|(pi, (c, succ))| (*c as u32, succ[idx[pi]]))
+                                .collect(),
+                        ));
+                    }
                     // Next combination.
                     let mut d = 0;
                     while d < parts.len() {
@@ -613,9 +691,23 @@ impl<'p> Compiler<'p> {
             out.sort_unstable();
             out.dedup();
             g.trans[from as usize] = out;
+            if let Some(tr) = trace.as_deref_mut() {
+                mv.sort_by_key(|m| (m.0, m.1));
+                mv.dedup_by_key(|m| (m.0, m.1));
+                if tr.moves.len() <= from as usize {
+                    tr.moves.resize(from as usize + 1, Vec::new());
+                    tr.tuples.resize(from as usize + 1, None);
+                }
+                tr.moves[from as usize] = mv;
+                tr.tuples[from as usize] = Some(key.clone());
+            }
             if g.len() > self.opts.max_states {
                 return Err(self.too_large());
             }
+        }
+        if let Some(tr) = trace {
+            tr.moves.resize(g.len(), Vec::new());
+            tr.tuples.resize(g.len(), None);
         }
         Ok(g)
     }
@@ -684,6 +776,11 @@ pub(crate) fn sync_rec(mut r: Gen, s: Gen) -> Gen {
 
 /// Keeps the states reachable from the initial one, renumbered in BFS order.
 pub(crate) fn accessible(g: Gen) -> Gen {
+    accessible_with_order(g).0
+}
+
+/// [`accessible`], and for each new state the old state it was (`order[new] = old`).
+pub(crate) fn accessible_with_order(g: Gen) -> (Gen, Vec<u32>) {
     let n = g.len();
     let mut new_id = vec![u32::MAX; n];
     let mut order = vec![g.initial];
@@ -716,5 +813,5 @@ pub(crate) fn accessible(g: Gen) -> Gen {
         out.status.push(g.status[q]);
         out.prov.push(std::mem::take(&mut prov[q]));
     }
-    out
+    (out, order)
 }
