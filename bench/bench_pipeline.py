@@ -25,8 +25,8 @@ from pathlib import Path
 from typing import Any
 
 import tdlkit
+import tdlkit.verify as V
 from _sections import replace_section
-from tdlkit import _core
 from tdlkit.run import run
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -76,7 +76,7 @@ def main(argv: list[str] | None = None) -> int:
     src = one_megabyte()
     t = best(lambda: tdlkit.parse(src, "big.tdl"), args.repeat)
     rows.append(("check a 1 MB file", f"{len(src):,} bytes", f"{t * 1e3:.1f} ms", "≤ 100 ms"))
-    t = best(lambda: _core.verify_task(prog._inner, "MultiRoom", 3), max(1, args.repeat // 2))
+    t = best(lambda: V.verify(prog, "MultiRoom", copies=3), max(1, args.repeat // 2))
     rows.append(("verify MultiRoom, --copies 3", "compile included", f"{t * 1e3:.0f} ms", "≤ 1 s"))
     runs = [
         run(

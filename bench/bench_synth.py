@@ -3,7 +3,7 @@ properties, and libFAUDES `SupCon` on the same plant and specification, in the s
 (docs/verify.md, "Modular supervisors").
 
 Rows: the paper's Rooms task (`examples/properties.tdl`, `--copies` 2 and 3) against sets of
-its properties. tdlkit's times are in-process `_core.synth_task` calls (the plant's subset
+its properties. tdlkit's times are in-process `tdlkit.verify.synth` calls (the plant's subset
 construction and the disablement report included), the best of ``--repeat``; libFAUDES
 times `SupCon` alone on tdlkit's determinised plant and its product of the property
 observers (self-looped to the plant's alphabet, not timed). Each row checks that the
@@ -33,10 +33,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 import bench_automata as BA
 import faudes_bridge as fb
 import tdlkit
+import tdlkit.verify as V
 from _sections import replace_section
-from tdlkit import _core
 from tdlkit import automata as A
-from tdlkit.automaton import Automaton
 
 BEGIN, END = "<!-- synth-modular -->", "<!-- /synth-modular -->"
 ROOT = Path(__file__).resolve().parent.parent
@@ -65,19 +64,16 @@ def _timed(fn, repeat: int):  # type: ignore[no-untyped-def]
 
 
 def bench(prog: tdlkit.Program, task: str, specs: list[str], copies: int, repeat: int) -> Row:
-    def call(method: str):  # type: ignore[no-untyped-def]
-        return _core.synth_task(prog._inner, task, specs, copies, False, method)
+    def call(method: str) -> V.Synthesis:
+        return V.synth(prog, task, specs, copies=copies, method=method)
 
     mono_s, mono = _timed(lambda: call("monolithic"), repeat)
     mod_s, mod = _timed(lambda: call("modular"), repeat)
-    mono_report, mod_report = json.loads(mono[0]), json.loads(mod[0])
-    sup = Automaton.from_json(mono[2])
-    plant, spec = Automaton.from_json(mono[5]), Automaton.from_json(mono[6])
-    members = (
-        [Automaton.from_dict(x) for x in json.loads(mod[2])["supervisors"]]
-        if mod_report["method"] == "modular"
-        else [Automaton.from_json(mod[2])]
-    )
+    mono_report, mod_report = json.loads(mono.result.to_json()), json.loads(mod.result.to_json())
+    (sup,) = mono.supervisors
+    plant, spec = mono.plant, mono.spec
+    assert spec is not None
+    members = mod.supervisors
     joint = A.product(plant, *members)
     if not (A.language_equal(joint, sup) and A.language_equal(joint, sup, generated=True)):
         raise SystemExit(f"{task} {specs}: the modular set differs from the monolithic supervisor")

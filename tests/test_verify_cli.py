@@ -12,6 +12,7 @@ import tdlkit
 from tdlkit import automata as A
 from tdlkit.cli import main
 from tdlkit.run import run
+from tdlkit.verify import synth
 
 ROOT = Path(__file__).resolve().parent.parent
 PAPER = ROOT / "examples" / "paper.tdl"
@@ -95,7 +96,6 @@ def test_synth_of_an_unknown_property_is_an_error(tmp_path: Path) -> None:
 
 def test_synth_agrees_with_faudes_supcon() -> None:
     import faudes_bridge as fb
-    from tdlkit import _core
 
     prog = tdlkit.load(ROOT / "examples" / "properties.tdl")
     for task, specs in [
@@ -103,9 +103,10 @@ def test_synth_agrees_with_faudes_supcon() -> None:
         ("Room", ["BumperFirst", "GoToBeforeDetect"]),
         ("Room", ["NoRestartAfterCollision"]),
     ]:
-        _r, _t, sup_json, _d, _e, plant_json, spec_json = _core.synth_task(prog._inner, task, specs)
-        sup = tdlkit.Automaton.from_json(sup_json)
-        plant, spec = (tdlkit.Automaton.from_json(x) for x in (plant_json, spec_json))
+        result = synth(prog, task, specs, method="monolithic")
+        (sup,) = result.supervisors
+        plant, spec = result.plant, result.spec
+        assert spec is not None
         # libFAUDES wants the specification over the plant's whole alphabet.
         missing = [
             (e["name"], e["controllable"])

@@ -543,17 +543,15 @@ def verify(file: str, task: str | None, copies: int, strict: bool, fmt: str, met
     """Verify a task: deadlocks, livelocks, unreachable success, blocked events, bound,
     failure causes, properties; exit 1 on errors (with --strict, on warnings too).
     The compositional method answers nonblocking, success and bound only, and says so."""
-    from tdlkit import _core
+    from tdlkit.verify import verify as verify_task
 
     prog = _load(file)
     try:
-        report, text, bad = _core.verify_task(
-            prog._inner, task, copies, strict, _color(sys.stdout), method
-        )
+        report = verify_task(prog, task, copies=copies, strict=strict, method=method)
     except TdlError as exc:
         _report_tdl_error(exc)
-    click.echo(report if fmt == "json" else text)
-    sys.exit(1 if bad else 0)
+    click.echo(report.to_json() if fmt == "json" else report.render(_color(sys.stdout)))
+    sys.exit(1 if report.has_errors(strict) else 0)
 
 
 @main.command()
@@ -587,24 +585,18 @@ def synth(
 ) -> None:
     """Synthesise the supremal controllable nonblocking supervisor of a task against the
     named properties, and report what it disables."""
-    from tdlkit import _core
+    from tdlkit.verify import synth as synth_task
 
     prog = _load(file)
     try:
-        report, text, sup_json, sup_dot, empty, _plant, _spec = _core.synth_task(
-            prog._inner,
-            task,
-            list(specs),
-            copies,
-            _color(sys.stdout),
-            "modular" if modular else "auto",
-        )
+        s = synth_task(prog, task, specs, copies=copies, method="modular" if modular else "auto")
     except TdlError as exc:
         _report_tdl_error(exc)
-    click.echo(report if fmt == "json" else text)
+    r = s.result
+    click.echo(r.to_json() if fmt == "json" else r.render(_color(sys.stdout)))
     if out is not None:
-        _emit(sup_dot if out.endswith(".dot") else sup_json + "\n", out)
-    sys.exit(1 if empty else 0)
+        _emit(r.supervisor_dot() if out.endswith(".dot") else r.supervisor_json() + "\n", out)
+    sys.exit(1 if s.empty else 0)
 
 
 @main.command()

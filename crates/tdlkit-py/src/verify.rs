@@ -1,24 +1,135 @@
-//! Bindings of `tdl verify` and `tdl synth`: each returns `(json, rendered text, has_errors)`
-//! so Python prints or parses without re-implementing either.
+//! Bindings of `tdl verify` and `tdl synth`: each returns a typed report (`VerifyReport`,
+//! `SynthResult`, with `Finding`s), which renders itself as text or JSON, so Python neither
+//! parses nor re-implements either.
 
 use pyo3::prelude::*;
 
-use tdlkit_verify::{synth, verify, Method, VerifyOptions};
+use tdlkit_lang::SourceMap;
+use tdlkit_verify::{synth, verify, Finding, Method, Report, SpanRef, SynthReport, VerifyOptions};
 
 use crate::lang::{diagnostics_error, PyProgram};
+use crate::PyAutomaton;
 
-/// `(report JSON, rendered findings, has errors)` of verifying a task.
+/// `(file, line, column, label)` of each span.
+fn spans(s: &[SpanRef]) -> Vec<(String, usize, usize, String)> {
+    s.iter()
+        .map(|r| (r.file.clone(), r.line, r.col, r.label.clone()))
+        .collect()
+}
+
+/// One finding of `tdl verify`.
+#[pyclass(module = "tdlkit._core", name = "Finding", frozen)]
+pub(crate) struct PyFinding {
+    inner: Finding,
+}
+
+#[pymethods]
+impl PyFinding {
+    /// What it is (`deadlock`, `livelock`, `property`, …).
+    #[getter]
+    fn kind(&self) -> &'static str {
+        self.inner.kind.as_str()
+    }
+    /// `error`, `warning` or `note`.
+    #[getter]
+    fn severity(&self) -> &'static str {
+        self.inner.severity.as_str()
+    }
+    /// One line.
+    #[getter]
+    fn message(&self) -> String {
+        self.inner.message.clone()
+    }
+    /// A witness: event names as in the compiled automaton (ε left out).
+    #[getter]
+    fn trace(&self) -> Vec<String> {
+        self.inner.trace.clone()
+    }
+    /// `(file, line, column, label)` of the instances active at the end of the trace.
+    #[getter]
+    fn spans(&self) -> Vec<(String, usize, usize, String)> {
+        spans(&self.inner.spans)
+    }
+    /// Why there is no witness trace, when there is none.
+    #[getter]
+    fn untraced(&self) -> Option<String> {
+        self.inner.untraced.clone()
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Finding({}, {}, {:?})",
+            self.inner.kind.as_str(),
+            self.inner.severity.as_str(),
+            self.inner.message
+        )
+    }
+}
+
+/// The report of `tdl verify`.
+#[pyclass(module = "tdlkit._core", name = "VerifyReport", frozen)]
+pub(crate) struct PyVerifyReport {
+    inner: Report,
+    sources: SourceMap,
+}
+
+#[pymethods]
+impl PyVerifyReport {
+    /// The task verified.
+    #[getter]
+    fn task(&self) -> String {
+        self.inner.task.clone()
+    }
+    /// States of the compiled (compositional: abstracted) automaton.
+    #[getter]
+    fn states(&self) -> usize {
+        self.inner.states
+    }
+    /// `monolithic` or `compositional`.
+    #[getter]
+    fn method(&self) -> &'static str {
+        self.inner.method
+    }
+    /// The checks the method could not answer.
+    #[getter]
+    fn unanswered(&self) -> Vec<String> {
+        self.inner.unanswered.clone()
+    }
+    /// The findings, errors first.
+    #[getter]
+    fn findings(&self) -> Vec<PyFinding> {
+        self.inner
+            .findings
+            .iter()
+            .map(|f| PyFinding { inner: f.clone() })
+            .collect()
+    }
+    /// Whether it has errors (with `strict`, warnings count).
+    #[pyo3(signature = (strict=false))]
+    fn has_errors(&self, strict: bool) -> bool {
+        self.inner.has_errors(strict)
+    }
+    /// rustc-style text.
+    #[pyo3(signature = (color=false))]
+    fn render(&self, color: bool) -> String {
+        self.inner.render(&self.sources, color)
+    }
+    /// The JSON form (`tdl verify --format json`).
+    fn to_json(&self) -> String {
+        self.inner.to_json()
+    }
+}
+
+/// Verifies a task (`method`: `auto`, `monolithic` or `compositional`).
 #[pyfunction]
-#[pyo3(signature = (program, task=None, copies=3, strict=false, color=false, method="auto"))]
+#[pyo3(signature = (program, task=None, copies=3, strict=false, method="auto"))]
 pub(crate) fn verify_task(
     py: Python<'_>,
     program: &PyProgram,
     task: Option<String>,
     copies: u32,
     strict: bool,
-    color: bool,
     method: &str,
-) -> PyResult<(String, String, bool)> {
+) -> PyResult<PyVerifyReport> {
     let prog = program.inner();
     program.raise_for_errors(py)?;
     let method = Method::parse(method).ok_or_else(|| {
@@ -35,29 +146,101 @@ pub(crate) fn verify_task(
     let report = py
         .allow_threads(|| verify(prog, task.as_deref(), &opts))
         .map_err(|d| diagnostics_error(py, &d, prog.sources()))?;
-    Ok((
-        report.to_json(),
-        report.render(prog.sources(), color),
-        report.has_errors(strict),
-    ))
+    Ok(PyVerifyReport {
+        inner: report,
+        sources: prog.sources().clone(),
+    })
 }
 
-/// `(report JSON, rendered report, supervisor JSON, supervisor DOT, empty, plant JSON,
-/// spec JSON)` of synthesis (plant and spec let tests compare with libFAUDES; the spec JSON
-/// is empty for a modular set, which never builds the specifications' product). `method`:
-/// `auto` (monolithic, modular beyond the state limit), `monolithic` or `modular`.
+/// The result of `tdl synth`: the supervisor (or modular set) and what it disables.
+#[pyclass(module = "tdlkit._core", name = "SynthResult", frozen)]
+pub(crate) struct PySynthResult {
+    inner: SynthReport,
+    sources: SourceMap,
+}
+
+#[pymethods]
+impl PySynthResult {
+    /// The task.
+    #[getter]
+    fn task(&self) -> String {
+        self.inner.task.clone()
+    }
+    /// The specifications (property names).
+    #[getter]
+    fn specs(&self) -> Vec<String> {
+        self.inner.specs.clone()
+    }
+    /// `monolithic` or `modular`.
+    #[getter]
+    fn method(&self) -> &'static str {
+        self.inner.method
+    }
+    /// Why the method differs from the one asked for.
+    #[getter]
+    fn method_note(&self) -> Option<String> {
+        self.inner.method_note.clone()
+    }
+    /// Whether no nonblocking controllable supervisor exists.
+    #[getter]
+    fn empty(&self) -> bool {
+        self.inner.empty
+    }
+    /// The supervisors (one, or one per specification).
+    fn supervisors(&self) -> Vec<PyAutomaton> {
+        self.inner
+            .supervisors()
+            .iter()
+            .map(|a| PyAutomaton::wrap(a.clone()))
+            .collect()
+    }
+    /// The plant (the determinised task).
+    fn plant(&self) -> PyAutomaton {
+        PyAutomaton::wrap(self.inner.plant().clone())
+    }
+    /// The specifications' product (`None` for a modular set, which never builds it).
+    fn spec(&self) -> Option<PyAutomaton> {
+        self.inner.spec().map(|a| PyAutomaton::wrap(a.clone()))
+    }
+    /// `(event, situation, trace)` of every disablement.
+    fn disabled(&self) -> Vec<(String, String, Vec<String>)> {
+        self.inner
+            .disabled
+            .iter()
+            .map(|d| (d.event.clone(), d.situation.clone(), d.trace.clone()))
+            .collect()
+    }
+    /// The supervisor's file (a modular set: one JSON document holding the set).
+    fn supervisor_json(&self) -> String {
+        self.inner.supervisor_json()
+    }
+    /// The supervisor as DOT.
+    fn supervisor_dot(&self) -> String {
+        self.inner.supervisor_dot()
+    }
+    /// rustc-style text.
+    #[pyo3(signature = (color=false))]
+    fn render(&self, color: bool) -> String {
+        self.inner.render(&self.sources, color)
+    }
+    /// The JSON form (`tdl synth --format json`).
+    fn to_json(&self) -> String {
+        self.inner.to_json()
+    }
+}
+
+/// Synthesises the supervisor of a task against properties. `method`: `auto` (monolithic,
+/// modular beyond the state limit), `monolithic` or `modular`.
 #[pyfunction]
-#[pyo3(signature = (program, task, specs, copies=3, color=false, method="auto"))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (program, task, specs, copies=3, method="auto"))]
 pub(crate) fn synth_task(
     py: Python<'_>,
     program: &PyProgram,
     task: Option<String>,
     specs: Vec<String>,
     copies: u32,
-    color: bool,
     method: &str,
-) -> PyResult<(String, String, String, String, bool, String, String)> {
+) -> PyResult<PySynthResult> {
     let prog = program.inner();
     program.raise_for_errors(py)?;
     let method = match method {
@@ -79,20 +262,16 @@ pub(crate) fn synth_task(
     let report = py
         .allow_threads(|| synth(prog, task.as_deref(), &names, &opts))
         .map_err(|d| diagnostics_error(py, &d, prog.sources()))?;
-    Ok((
-        report.to_json(),
-        report.render(prog.sources(), color),
-        report.supervisor_json(),
-        report.supervisor_dot(),
-        report.has_errors(false),
-        tdlkit_automata::io::to_json(report.plant()),
-        report
-            .spec()
-            .map_or_else(String::new, tdlkit_automata::io::to_json),
-    ))
+    Ok(PySynthResult {
+        inner: report,
+        sources: prog.sources().clone(),
+    })
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyFinding>()?;
+    m.add_class::<PyVerifyReport>()?;
+    m.add_class::<PySynthResult>()?;
     m.add_function(wrap_pyfunction!(verify_task, m)?)?;
     m.add_function(wrap_pyfunction!(synth_task, m)?)?;
     Ok(())
