@@ -249,3 +249,23 @@ def test_a_malformed_supervisor_set_is_a_clear_error(tmp_path: Path) -> None:
         str(tmp_path / "r"),
     )
     assert code == 1 and "supervisors" in out and str(bad) in out, out
+
+
+def test_the_python_facade_returns_typed_findings_that_match_the_cli() -> None:
+    from tdlkit.verify import verify
+
+    report = verify(ROOT / "examples" / "paper.tdl", "MultiRoom")
+    assert report.method == "monolithic" and report.states > 1000
+    kinds = {f.kind for f in report.findings}
+    assert "blocked-uncontrollable" in kinds
+    for f in report.findings:
+        if f.trace:
+            assert all(isinstance(e, str) for e in f.trace)
+        for file, line, col, label in f.spans:
+            assert file.endswith("paper.tdl") and line >= 1 and col >= 1 and label
+    # The CLI prints the same report.
+    cli = CliRunner().invoke(
+        main, ["verify", str(ROOT / "examples" / "paper.tdl"), "--task", "MultiRoom", "--format",
+               "json"],
+    )  # fmt: skip
+    assert json.loads(cli.output) == json.loads(report.to_json())
