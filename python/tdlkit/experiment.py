@@ -253,16 +253,7 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
         "wall_time": round(time.perf_counter() - t0, 4),
     }
     if keep:
-        r = Run(
-            summary=summary,
-            trace=raw["trace"],
-            samples=raw["samples"],
-            detected=[(a, [tuple(p) for p in pts]) for a, pts in raw["detected"]],
-            supervisor=[tuple(x) for x in raw["supervisor"]],
-            world=str(wfile),
-            goal=tuple(raw["goal"]) if raw.get("goal") else None,
-            task=s.task,
-        )
+        r = Run.from_result(raw, world=str(wfile), task=s.task)
         out = Path(str(spec.keep)) / f"{spec.index:05d}"
         r.write(out, figure=spec.figure)
         tracks = [

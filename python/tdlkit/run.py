@@ -89,6 +89,23 @@ class Run:
     detected_times: list[tuple[str, list[float]]] = field(default_factory=list)
     """When each point of ``detected`` was reported, per agent."""
 
+    @classmethod
+    def from_result(cls, raw: Mapping[str, Any], *, world: str, task: str | None) -> Run:
+        """The run from the executor's result (``Runner.finish``): the one place it is
+        built, for single runs and campaigns alike."""
+        goal = raw.get("goal")
+        return cls(
+            summary=raw["summary"],
+            trace=raw["trace"],
+            samples=raw["samples"],
+            detected=[(a, [tuple(p) for p in pts]) for a, pts in raw["detected"]],
+            detected_times=[(a, list(ts)) for a, ts in raw.get("detected_times", [])],
+            supervisor=[tuple(x) for x in raw["supervisor"]],
+            world=world,
+            goal=tuple(goal) if goal else None,
+            task=task,
+        )
+
     @property
     def status(self) -> str:
         """``success``, ``failure``, ``timeout``, ``bound`` or ``interrupted``."""
@@ -359,7 +376,6 @@ def run(
         stopped = exc
         runner.interrupt()
     raw = json.loads(runner.finish())
-    used_goal = raw.get("goal")
     summary = raw["summary"]
     settings = (start, goal, max_time, strict, copies)
     summary["provenance"] = provenance(
@@ -371,17 +387,7 @@ def run(
         params,
         settings,
     )
-    result = Run(
-        summary=summary,
-        trace=raw["trace"],
-        samples=raw["samples"],
-        detected=[(a, [tuple(p) for p in pts]) for a, pts in raw["detected"]],
-        detected_times=[(a, list(ts)) for a, ts in raw.get("detected_times", [])],
-        supervisor=[tuple(x) for x in raw["supervisor"]],
-        world=str(wpath),
-        goal=tuple(used_goal) if used_goal else None,
-        task=task,
-    )
+    result = Run.from_result(raw, world=str(wpath), task=task)
     if stopped is not None:
         import signal
 
