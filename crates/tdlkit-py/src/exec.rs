@@ -18,26 +18,8 @@ use tdlkit_lang::{CompileOptions, CompiledTask, Form, Instance};
 use tdlkit_sim::{platform, Behaviour, Pose, Shape, Vec2, World, PLATFORM_NAMES};
 
 use crate::behaviour::PyBehaviour;
-use crate::lang::{diagnostics_error, PyProgram};
-
-fn raise(
-    py: Python<'_>,
-    class: &str,
-    message: String,
-    path: Option<&str>,
-    line: Option<usize>,
-    field: Option<&str>,
-) -> PyErr {
-    let build = || -> PyResult<PyErr> {
-        let cls = py.import("tdlkit.errors")?.getattr(class)?;
-        let kwargs = PyDict::new(py);
-        kwargs.set_item("path", path)?;
-        kwargs.set_item("line", line)?;
-        kwargs.set_item("field", field)?;
-        Ok(PyErr::from_value(cls.call((message,), Some(&kwargs))?))
-    };
-    build().unwrap_or_else(|e| e)
-}
+use crate::errors::raise;
+use crate::lang::PyProgram;
 
 fn load_world(py: Python<'_>, path: &str) -> PyResult<World> {
     World::load(path).map_err(|e| {
@@ -74,7 +56,7 @@ fn compile_supervisor(
             .filter(|d| d.is_error())
             .cloned()
             .collect();
-        return Err(diagnostics_error(py, &errors, prog.sources()));
+        return Err(crate::errors::diagnostics(py, &errors, prog.sources()));
     }
     let opts = CompileOptions {
         copies,
@@ -105,7 +87,7 @@ fn compile_supervisor(
         }
     }
     .map(Supervisor::from_task)
-    .map_err(|d| diagnostics_error(py, &d, prog.sources()))?;
+    .map_err(|d| crate::errors::diagnostics(py, &d, prog.sources()))?;
     Ok(sup)
 }
 

@@ -14,29 +14,6 @@ use tdlkit_lang::{
 
 use crate::PyAutomaton;
 
-/// Syntax-level codes: lexing and parsing (the rest are checker or compiler findings).
-fn is_syntax(d: &Diagnostic) -> bool {
-    d.is_error() && matches!(d.code, "E0001" | "E0002" | "E0003" | "E0004" | "E0005")
-}
-
-/// Raises `TdlSyntaxError` or `TdlCheckError` carrying the diagnostics.
-pub(crate) fn diagnostics_error(py: Python<'_>, diags: &[Diagnostic], map: &SourceMap) -> PyErr {
-    let class = if diags.iter().any(is_syntax) {
-        "TdlSyntaxError"
-    } else {
-        "TdlCheckError"
-    };
-    let rendered = render_all(diags, map, RenderOptions { color: false });
-    let json = render_json(diags, map);
-    let build = || -> PyResult<PyErr> {
-        let cls = py.import("tdlkit.errors")?.getattr(class)?;
-        let kwargs = PyDict::new(py);
-        kwargs.set_item("diagnostics_json", json)?;
-        Ok(PyErr::from_value(cls.call((rendered,), Some(&kwargs))?))
-    };
-    build().unwrap_or_else(|e| e)
-}
-
 /// A loaded and checked TDL program.
 #[pyclass(module = "tdlkit._core", name = "Program", frozen)]
 pub struct PyProgram {
@@ -106,7 +83,11 @@ impl PyProgram {
                 .filter(|d| d.is_error())
                 .cloned()
                 .collect();
-            return Err(diagnostics_error(py, &errors, self.inner.sources()));
+            return Err(crate::errors::diagnostics(
+                py,
+                &errors,
+                self.inner.sources(),
+            ));
         }
         Ok(())
     }
@@ -127,7 +108,7 @@ impl PyProgram {
         self.inner
             .select_task(name.as_deref())
             .map(|t| (t.name.clone(), t.params.clone()))
-            .map_err(|d| diagnostics_error(py, &[d], self.inner.sources()))
+            .map_err(|d| crate::errors::diagnostics(py, &[d], self.inner.sources()))
     }
 
     /// `(name, from_prelude, params)` of every process in scope.
@@ -171,7 +152,7 @@ impl PyProgram {
         let result = py.allow_threads(|| self.inner.compile(task.as_deref(), &opts));
         match result {
             Ok(c) => Ok(PyCompiled::new(c, self.inner.sources())),
-            Err(diags) => Err(diagnostics_error(py, &diags, self.inner.sources())),
+            Err(diags) => Err(crate::errors::diagnostics(py, &diags, self.inner.sources())),
         }
     }
 
@@ -186,7 +167,7 @@ impl PyProgram {
         };
         self.inner
             .tree(task.as_deref(), f)
-            .map_err(|d| diagnostics_error(py, &[d], self.inner.sources()))
+            .map_err(|d| crate::errors::diagnostics(py, &[d], self.inner.sources()))
     }
 }
 

@@ -2,56 +2,29 @@
 //!
 //! This crate owns no semantics. It converts arguments, releases the GIL around every
 //! engine call that can take time, and maps engine errors to the exception classes of
-//! `tdlkit.errors` in one place ([`to_py_err`]). The public, documented API is the Python
+//! `tdlkit.errors` in one place (the `errors` module). The public, documented API is the Python
 //! package; the stub `python/tdlkit/_core.pyi` mirrors what is defined here.
 
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyList;
 
 mod behaviour;
+mod errors;
 mod exec;
 mod lang;
 mod task;
 mod verify;
 
 use tdlkit_automata as engine;
-use tdlkit_automata::{Automaton, Config, ErrorKind, EventId, StateId};
-
-/// Raises the `tdlkit.errors` class that matches `err`, carrying its structured fields.
-fn to_py_err(py: Python<'_>, err: engine::Error) -> PyErr {
-    let class = match err.kind() {
-        ErrorKind::Parse { .. }
-        | ErrorKind::StateOutOfRange { .. }
-        | ErrorKind::EventOutOfRange { .. }
-        | ErrorKind::MultipleInitial { .. }
-        | ErrorKind::InvalidEvent { .. } => "AutomatonFormatError",
-        ErrorKind::TooManyStates { .. }
-        | ErrorKind::TooManyTransitions
-        | ErrorKind::TooManyEvents => "StateLimitError",
-        ErrorKind::EventConflict { .. } | ErrorKind::SpecAlphabet { .. } => "AlphabetError",
-        ErrorKind::Io { .. } => "TdlkitError",
-        _ => "TdlkitError",
-    };
-    let build = || -> PyResult<PyErr> {
-        let module = py.import("tdlkit.errors")?;
-        let cls = module.getattr(class)?;
-        let kwargs = PyDict::new(py);
-        kwargs.set_item("path", err.file())?;
-        kwargs.set_item("line", err.line())?;
-        kwargs.set_item("field", err.field())?;
-        let exc = cls.call((err.to_string(),), Some(&kwargs))?;
-        Ok(PyErr::from_value(exc))
-    };
-    build().unwrap_or_else(|e| e)
-}
+use tdlkit_automata::{Automaton, Config, EventId, StateId};
 
 /// Runs an engine call without the GIL and converts its error.
 fn run<T: Send>(
     py: Python<'_>,
     f: impl FnOnce() -> Result<T, engine::Error> + Send,
 ) -> PyResult<T> {
-    py.allow_threads(f).map_err(|e| to_py_err(py, e))
+    py.allow_threads(f).map_err(|e| errors::engine(py, e))
 }
 
 /// A finite-state generator (see `tdlkit.Automaton` for the documented facade).
@@ -92,7 +65,7 @@ impl PyAutomaton {
         let result = py.allow_threads(move || engine::io::from_json(&text));
         result
             .map(Self::wrap)
-            .map_err(|e| to_py_err(py, with_path(e, path)))
+            .map_err(|e| errors::engine(py, with_path(e, path)))
     }
 
     /// The JSON text (every key present).
@@ -108,7 +81,7 @@ impl PyAutomaton {
         let result = py.allow_threads(move || engine::io::from_gen(&text));
         result
             .map(Self::wrap)
-            .map_err(|e| to_py_err(py, with_path(e, path)))
+            .map_err(|e| errors::engine(py, with_path(e, path)))
     }
 
     /// libFAUDES `.gen` text (a `System` when some event is controllable).

@@ -5,7 +5,7 @@
 use pyo3::prelude::*;
 use tdlkit_lang::{CompileOptions, CompiledTask, Form};
 
-use crate::lang::{diagnostics_error, PyProgram};
+use crate::lang::PyProgram;
 
 /// A compiled task (either form), the one value the executor consumes.
 #[pyclass(module = "tdlkit._core", name = "CompiledTask", frozen)]
@@ -40,7 +40,7 @@ impl PyCompiledTask {
         let form = if hybrid { Form::Hybrid } else { Form::Auto };
         py.allow_threads(|| prog.compile_task(task.as_deref(), &opts, form))
             .map(|inner| PyCompiledTask { inner })
-            .map_err(|d| diagnostics_error(py, &d, prog.sources()))
+            .map_err(|d| crate::errors::diagnostics(py, &d, prog.sources()))
     }
 
     /// Reads the JSON form; a defect raises `RunError` naming the file and the field.
@@ -49,26 +49,7 @@ impl PyCompiledTask {
     fn from_json(py: Python<'_>, text: &str, path: Option<String>) -> PyResult<Self> {
         match py.allow_threads(|| tdlkit_ir::from_json(text)) {
             Ok(inner) => Ok(PyCompiledTask { inner }),
-            Err(e) => {
-                let cls = py.import("tdlkit.errors")?.getattr("RunError")?;
-                let kwargs = pyo3::types::PyDict::new(py);
-                kwargs.set_item("path", path.clone())?;
-                kwargs.set_item("line", e.position.map(|p| p.0))?;
-                kwargs.set_item("field", e.field.clone())?;
-                // `file:line:col: …` as every reader's errors, the field path after it.
-                let at = match (&path, e.position) {
-                    (Some(p), Some((l, c))) => format!("{p}:{l}:{c}: "),
-                    (Some(p), None) => format!("{p}: "),
-                    (None, Some((l, c))) => format!("{l}:{c}: "),
-                    (None, None) => String::new(),
-                };
-                let what = match &e.field {
-                    Some(f) => format!("{f}: {}", e.message),
-                    None => e.message.clone(),
-                };
-                let msg = format!("{at}not a compiled task: {what}");
-                Err(PyErr::from_value(cls.call((msg,), Some(&kwargs))?))
-            }
+            Err(e) => Err(crate::errors::compiled_task(py, &e, path.as_deref())),
         }
     }
 

@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use tdlkit_lang::SourceMap;
 use tdlkit_verify::{synth, verify, Finding, Method, Report, SpanRef, SynthReport, VerifyOptions};
 
-use crate::lang::{diagnostics_error, PyProgram};
+use crate::lang::PyProgram;
 use crate::PyAutomaton;
 
 /// `(file, line, column, label)` of each span.
@@ -145,7 +145,7 @@ pub(crate) fn verify_task(
     };
     let report = py
         .allow_threads(|| verify(prog, task.as_deref(), &opts))
-        .map_err(|d| diagnostics_error(py, &d, prog.sources()))?;
+        .map_err(|d| crate::errors::diagnostics(py, &d, prog.sources()))?;
     Ok(PyVerifyReport {
         inner: report,
         sources: prog.sources().clone(),
@@ -261,7 +261,7 @@ pub(crate) fn synth_task(
     let names: Vec<&str> = specs.iter().map(String::as_str).collect();
     let report = py
         .allow_threads(|| synth(prog, task.as_deref(), &names, &opts))
-        .map_err(|d| diagnostics_error(py, &d, prog.sources()))?;
+        .map_err(|d| crate::errors::diagnostics(py, &d, prog.sources()))?;
     Ok(PySynthResult {
         inner: report,
         sources: prog.sources().clone(),
