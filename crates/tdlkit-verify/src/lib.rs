@@ -23,15 +23,17 @@
 #![deny(missing_docs)]
 
 mod checks;
+pub mod codes;
 mod compositional;
 mod model;
 mod props;
 mod report;
 mod synth;
 
+pub use codes::{DISABLED, EMPTY, NO_SUCH_PROPERTY};
 pub use compositional::Method;
 pub use report::{format_trace, Finding, Kind, Report, SpanRef};
-pub use synth::{Disablement, SynthReport, DISABLED, EMPTY, NO_SUCH_PROPERTY};
+pub use synth::{Disablement, SynthReport};
 
 use tdlkit_lang::{CompileOptions, Diagnostic, Program};
 

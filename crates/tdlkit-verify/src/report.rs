@@ -52,19 +52,20 @@ impl Kind {
         }
     }
 
-    /// The diagnostic code the text rendering uses.
+    /// The diagnostic code the text rendering uses (from [`crate::codes`]).
     pub fn code(self) -> &'static str {
+        use crate::codes::*;
         match self {
-            Kind::Deadlock => "V0001",
-            Kind::Livelock => "V0002",
-            Kind::UnreachableSuccess => "V0003",
-            Kind::BlockedUncontrollable => "V0004",
-            Kind::Bound => "V0005",
-            Kind::FailureCause => "V0006",
-            Kind::Nondeterminism => "V0007",
-            Kind::PropertyViolation => "V0008",
-            Kind::VacuousProperty => "V0009",
-            Kind::Blocking => "V0012",
+            Kind::Deadlock => DEADLOCK,
+            Kind::Livelock => LIVELOCK,
+            Kind::UnreachableSuccess => UNREACHABLE_SUCCESS,
+            Kind::BlockedUncontrollable => BLOCKED_UNCONTROLLABLE,
+            Kind::Bound => BOUND,
+            Kind::FailureCause => FAILURE_CAUSE,
+            Kind::Nondeterminism => NONDETERMINISM,
+            Kind::PropertyViolation => PROPERTY_VIOLATION,
+            Kind::VacuousProperty => VACUOUS_PROPERTY,
+            Kind::Blocking => BLOCKING,
         }
     }
 

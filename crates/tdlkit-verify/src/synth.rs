@@ -48,12 +48,7 @@ use crate::props::{EventSet, Matcher};
 use crate::report::{format_trace, SpanRef};
 use crate::VerifyOptions;
 
-/// Code of "no such property" (and other synthesis input errors).
-pub const NO_SUCH_PROPERTY: &str = "V0010";
-/// Code of a disablement in the text rendering.
-pub const DISABLED: &str = "V0009";
-/// Code of an empty supervisor.
-pub const EMPTY: &str = "V0011";
+use crate::codes::{DISABLED, EMPTY};
 
 /// A controllable event the supervisor disables in some situation.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
