@@ -18,23 +18,9 @@ def test_parse_lists_tasks_and_the_prelude() -> None:
     prog = tdlkit.parse(DELIVERY, "delivery.tdl")
     assert [t.name for t in prog.tasks] == ["Agent"]
     names = {p.name for p in prog.processes if p.from_prelude}
-    for behaviour in (
-        "Init",
-        "Bumper",
-        "GoTo",
-        "Detect",
-        "Servo",
-        "Plan",
-        "Localize",
-        "LookFor",
-        "Locate",
-        "Track",
-        "Explore",
-        "Follow",
-        "Wait",
-        "Timeout",
-    ):
-        assert behaviour in names
+    # The prelude is the behaviour vocabulary's (tests/test_vocabulary.py for the rest).
+    assert names == {b.name for b in tdlkit._core.behaviours() if b.in_prelude}
+    assert {"Init", "GoTo", "Servo", "Timeout"} <= names
 
 
 def test_syntax_error_carries_structured_diagnostics() -> None:

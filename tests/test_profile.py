@@ -75,14 +75,36 @@ def test_the_profile_changes_the_runs_and_the_same_seed_repeats_them(tmp_path: P
 
 
 def test_a_leg_timeout_after_a_failed_servo_is_a_mistaken_doorway() -> None:
-    trace = [
+    trace: list[dict[str, object]] = [
         {"event": "Servo1[1].start", "t": 20.0},
-        {"event": "Servo1[1].landmark_lost", "t": 33.0, "note": "not passable: a surface"},
-        {"event": "Plan1.not_accessible", "t": 301.0, "note": "leg 1 not done in time"},
+        {
+            "event": "Servo1[1].landmark_lost",
+            "t": 33.0,
+            "note": "not passable: a surface",
+            "cause": "mistaken-doorway",
+        },
+        {
+            "event": "Plan1.not_accessible",
+            "t": 301.0,
+            "note": "leg 1 not done in time",
+            "cause": "leg-timeout",
+        },
     ]
-    summary = {"status": "failure", "failure_event": "Plan1.not_accessible"}
+    summary = {
+        "status": "failure",
+        "failure_event": "Plan1.not_accessible",
+        "failure_cause": "leg-timeout",
+    }
     assert X.failure_cause(summary, trace) == "mistaken-doorway"
-    trace[1]["note"] = "no door in sight"
+    trace[1]["cause"] = "door-not-seen"
     assert X.failure_cause(summary, trace) == "door-lost"
     # Without a Servo failure the timeout is the cause.
     assert X.failure_cause(summary, trace[2:]) == "leg-timeout"
+    # The codes decide, not the notes: a reworded note changes nothing.
+    trace[1]["note"] = "not passable"
+    assert X.failure_cause(summary, trace) == "door-lost"
+    other = dict(summary, failure_cause="goal-unreachable")
+    assert X.failure_cause(other, trace[2:]) == "no-path"
+    stuck = {"status": "failure", "failure_event": "GoTo1.goal_in_obstacle"}
+    assert X.failure_cause(dict(stuck, failure_cause="stuck"), []) == "stuck"
+    assert X.failure_cause(dict(stuck, failure_cause="goal-in-obstacle"), []) == "goal-in-obstacle"

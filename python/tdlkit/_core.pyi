@@ -8,13 +8,20 @@ from typing import Any, final
 __version__: str
 __all__ = [
     "Automaton",
+    "BehaviourEvent",
+    "BehaviourFailure",
+    "BehaviourParam",
+    "BehaviourSpec",
     "Compiled",
+    "PlatformCheck",
     "Program",
     "Runner",
     "__version__",
     "accessible",
     "behaviour_requirements",
+    "behaviours",
     "blocking_witness",
+    "check_platform",
     "check_profile",
     "coaccessible",
     "compositional_blocking_witness",
@@ -22,6 +29,7 @@ __all__ = [
     "deadlock_witness",
     "deadlocks",
     "determinize",
+    "failure_causes",
     "format_source",
     "inverse_project",
     "is_controllable",
@@ -182,6 +190,59 @@ def world_geometry(path: str) -> str: ...
 def check_profile(path: str) -> str: ...
 def platforms() -> list[tuple[str, str, list[str]]]: ...
 def behaviour_requirements(process: str) -> list[str]: ...
+
+@final
+class BehaviourParam:
+    @property
+    def name(self) -> str: ...
+    @property
+    def type(self) -> str: ...
+    @property
+    def default(self) -> str | None: ...
+    @property
+    def variadic(self) -> bool: ...
+
+@final
+class BehaviourEvent:
+    @property
+    def name(self) -> str: ...
+    @property
+    def controllable(self) -> bool: ...
+    @property
+    def shared(self) -> bool: ...
+
+@final
+class BehaviourFailure:
+    @property
+    def event(self) -> str: ...
+    @property
+    def cause(self) -> str: ...
+
+@final
+class BehaviourSpec:
+    @property
+    def name(self) -> str: ...
+    @property
+    def in_prelude(self) -> bool: ...
+    @property
+    def params(self) -> list[BehaviourParam]: ...
+    @property
+    def events(self) -> list[BehaviourEvent]: ...
+    @property
+    def needs(self) -> list[str]: ...
+    @property
+    def failures(self) -> list[BehaviourFailure]: ...
+
+def behaviours() -> list[BehaviourSpec]: ...
+def failure_causes() -> list[str]: ...
+
+@final
+class PlatformCheck:
+    def diagnostics_json(self) -> str: ...
+    def render(self, color: bool = False) -> str: ...
+    def __len__(self) -> int: ...
+
+def check_platform(program: Program, platform_name: str) -> PlatformCheck: ...
 def verify_task(
     program: Program,
     task: str | None = None,

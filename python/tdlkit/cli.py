@@ -16,7 +16,7 @@ from typing import NoReturn
 
 import click
 
-from tdlkit import lang
+from tdlkit import _core, lang
 from tdlkit.automaton import _write_text
 from tdlkit.errors import TdlError, TdlkitError
 
@@ -61,46 +61,15 @@ def main() -> None:
     """Robot tasks as process expressions: check, compile, draw, format."""
 
 
-def _platform_findings(prog: lang.Program, platform: str) -> list[dict[str, object]]:
-    """Leaves whose behaviour needs a capability ``platform`` lacks (code P0001)."""
-    from tdlkit import _core
+def _platform_check(prog: lang.Program, platform: str) -> _core.PlatformCheck:
+    """The capability check (code P0001), computed in Rust: leaves whose behaviour needs a
+    capability ``platform`` lacks."""
     from tdlkit.run import platforms
 
     known = platforms()
     if platform not in known:
         _fail(f"unknown platform `{platform}` (platforms: {', '.join(sorted(known))})", 2)
-    have = set(known[platform]["capabilities"])
-    findings: list[dict[str, object]] = []
-    seen: set[tuple[str, int, int]] = set()
-    for task in prog.tasks:
-        try:
-            compiled = task.compile(1)
-        except TdlError:
-            continue
-        for inst in compiled.instances:
-            missing = [c for c in _core.behaviour_requirements(inst.process) if c not in have]
-            key = (inst.file, inst.line, inst.col)
-            if missing and key not in seen:
-                seen.add(key)
-                findings.append(
-                    {
-                        "severity": "error",
-                        "code": "P0001",
-                        "message": f"{inst.process} needs {', '.join(missing)}, "
-                        f"which the {platform} platform lacks",
-                        "file": inst.file,
-                        "line": inst.line,
-                        "col": inst.col,
-                        "task": task.name,
-                        "help": "run this task on a platform that has it: "
-                        + ", ".join(
-                            n
-                            for n, p in sorted(known.items())
-                            if set(missing) <= set(p["capabilities"])
-                        ),
-                    }
-                )
-    return findings
+    return _core.check_platform(prog._inner, platform)
 
 
 @main.command()
@@ -114,20 +83,17 @@ def check(files: tuple[str, ...], fmt: str, platform: str | None) -> None:
     for path in files:
         prog = _load(path)
         failed |= prog.has_errors
-        extra = _platform_findings(prog, platform) if platform and not prog.has_errors else []
+        check = _platform_check(prog, platform) if platform and not prog.has_errors else None
+        extra: list[dict[str, object]] = json.loads(check.diagnostics_json()) if check else []
         failed |= bool(extra)
         if fmt == "json":
             report.append({"file": path, "diagnostics": prog.diagnostics() + extra})
             continue
-        for f in extra:
-            click.echo(
-                f"error[{f['code']}]: {f['message']}\n --> {f['file']}:{f['line']}:{f['col']}"
-                f" (task {f['task']})\n  = help: {f['help']}\n",
-                err=True,
-            )
         text = prog.render_diagnostics(color=_color(sys.stderr))
         if text:
             click.echo(text, err=True)
+        if check is not None and len(check):
+            click.echo(check.render(color=_color(sys.stderr)), err=True)
         counts = [d["severity"] for d in prog.diagnostics() + extra]
         errors, warnings = counts.count("error"), counts.count("warning")
         status = "error" if errors else "ok"

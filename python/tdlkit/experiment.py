@@ -148,35 +148,42 @@ def _servo_failure(trace: Sequence[dict[str, Any]]) -> str:
     for e in trace:
         event = str(e.get("event") or "")
         if event.rsplit(".", 1)[-1] == "landmark_lost" and event.startswith("Servo"):
-            note = str(e.get("note") or "")
-            return "mistaken-doorway" if "not passable" in note else "door-lost"
+            return _door_cause(e.get("cause"))
     return ""
+
+
+def _door_cause(code: object) -> str:
+    """A campaign's name for a Servo failure's cause code: a look-alike servoed on, or any
+    other loss of the door (lost from sight, never seen, not on the map, a fault)."""
+    return "mistaken-doorway" if code == "mistaken-doorway" else "door-lost"
 
 
 def failure_cause(summary: dict[str, Any], trace: Sequence[dict[str, Any]]) -> str:
     """A short name for what ended a failed run: its root cause where the trace shows one.
 
-    Under ``Plan :: S`` a copy of ``S`` that fails (Servo finding the "door" impassable)
-    does not end the task; Plan then waits for the leg until its timeout. Such a run's
-    cause is the Servo failure, not the timeout that followed it.
+    Classified from the behaviours' failure-cause codes (the summary's ``failure_cause``
+    and the trace entries' ``cause``; docs/behaviours.md), never from their free-text
+    notes. Under ``Plan :: S`` a copy of ``S`` that fails (Servo finding the "door"
+    impassable) does not end the task; Plan then waits for the leg until its timeout. Such
+    a run's cause is the Servo failure, not the timeout that followed it.
     """
     status = str(summary["status"])
     if status == "success":
         return ""
     event = summary.get("failure_event") or ""
     label = event.rsplit(".", 1)[-1]
-    note = next((str(e.get("note") or "") for e in reversed(trace) if e["event"] == event), "")
-    timed_out = status == "timeout" or (label == "not_accessible" and "not done" in note)
+    code = summary.get("failure_cause")
+    timed_out = status == "timeout" or code == "leg-timeout"
     if timed_out and (servo := _servo_failure(trace)):
         return servo
     if status in ("timeout", "bound"):
         return status
     if label == "goal_in_obstacle":
-        return "stuck" if "stuck" in note else "goal-in-obstacle"
+        return "stuck" if code == "stuck" else "goal-in-obstacle"
     if label == "landmark_lost":
-        return "mistaken-doorway" if "not passable" in note else "door-lost"
+        return _door_cause(code)
     if label == "not_accessible":
-        return "no-path" if "not done" not in note else "leg-timeout"
+        return "leg-timeout" if code == "leg-timeout" else "no-path"
     return label.replace("_", "-") or "failure"
 
 

@@ -23,6 +23,7 @@ from matplotlib.axes import Axes
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon
 
+# Keyed by the behaviour vocabulary's names (tests/test_vocabulary.py keeps them so).
 DRIVER_COLOURS = {
     "GoTo": "#1f77b4",
     "Servo": "#ff7f0e",
@@ -31,6 +32,7 @@ DRIVER_COLOURS = {
     "Track": "#8c564b",
     "LookFor": "#e377c2",
     "Locate": "#e377c2",
+    "Retreat": "#bcbd22",
     "": "#7f7f7f",
 }
 

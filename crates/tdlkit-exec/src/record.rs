@@ -4,6 +4,7 @@
 
 use serde::Serialize;
 
+use tdlkit_ir::vocabulary::Cause;
 use tdlkit_lang::Instance;
 use tdlkit_sim::{Behaviour, Platform, Pose, Value, Vec2};
 
@@ -90,6 +91,9 @@ pub struct TraceEntry {
     /// Why (a behaviour's note, an error).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub note: Option<String>,
+    /// Why, as a stable failure-cause code (`mistaken-doorway`): what tools classify by.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cause: Option<Cause>,
 }
 
 /// One robot at one sample time.
@@ -133,6 +137,8 @@ pub struct Summary {
     pub final_state: String,
     /// The last terminal event of an elementary behaviour that failed, if any.
     pub failure_event: Option<String>,
+    /// The failure cause reported with `failure_event` (`None`: the behaviour gave none).
+    pub failure_cause: Option<Cause>,
     /// The seed.
     pub seed: u64,
     /// Behaviour faults (an exception with its traceback, an overrun, a start error), in
@@ -149,6 +155,8 @@ pub struct Fault {
     pub instance: String,
     /// What happened (for a Python exception: the message, then its traceback).
     pub note: String,
+    /// `bad-parameter` (the start was refused) or `behaviour-fault` (it raised, overran).
+    pub cause: Cause,
 }
 
 /// Everything a run produced.

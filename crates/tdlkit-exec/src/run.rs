@@ -24,6 +24,7 @@
 //! is a deterministic function of the task, the world, the configuration and the seed.
 
 use tdlkit_automata::{EventId, Status};
+use tdlkit_ir::vocabulary::Cause;
 use tdlkit_lang::{Instance, ProcessDef, Program};
 use tdlkit_sim::{
     arbitrate, AgentState, Behaviour, Command, KnownMap, Observation, ObstacleMemory, Params,
@@ -75,6 +76,8 @@ pub struct Executor {
     /// `(supervisor version, state, description)` logged last.
     last_logged: Option<(u64, u32, String)>,
     failure_event: Option<String>,
+    /// The cause reported with `failure_event`.
+    failure_cause: Option<Cause>,
     drivers: Vec<String>,
     ended: Option<String>,
     ticks: u64,
@@ -239,6 +242,7 @@ impl Executor {
             outputs: Vec::new(),
             last_logged: None,
             failure_event: None,
+            failure_cause: None,
             drivers,
             ended: None,
             ticks: 0,
@@ -268,9 +272,16 @@ impl Executor {
         self.sim.time()
     }
 
-    fn record(&mut self, event: EventId, kind: Kind, instance: Option<u32>, note: Option<String>) {
+    fn record(
+        &mut self,
+        event: EventId,
+        kind: Kind,
+        instance: Option<u32>,
+        note: Option<String>,
+        cause: Option<Cause>,
+    ) {
         let name = self.sup.alphabet().name(event).to_owned();
-        self.record_named(name, kind, instance, note);
+        self.record_named(name, kind, instance, note, cause);
     }
 
     fn record_named(
@@ -279,6 +290,7 @@ impl Executor {
         kind: Kind,
         instance: Option<u32>,
         note: Option<String>,
+        cause: Option<Cause>,
     ) {
         let inst = instance.map(|i| self.sup.instances()[i as usize].name.clone());
         self.tick_events.push(name.clone());
@@ -288,6 +300,7 @@ impl Executor {
             kind,
             instance: inst,
             note,
+            cause,
         });
     }
 
@@ -337,9 +350,9 @@ impl Executor {
         let started = slot
             .behaviour
             .start(&params)
-            .map_err(|e| format!("could not start: {e}"));
+            .map_err(|e| (Cause::BadParameter, format!("could not start: {e}")));
         let started = started.and_then(|()| match slot.behaviour.fault() {
-            Some(why) => Err(why),
+            Some(why) => Err((Cause::BehaviourFault, why)),
             None => Ok(()),
         });
         // An option the behaviour never looked up is a typo (`GoTo.stuk_time`): a fault,
@@ -348,24 +361,27 @@ impl Executor {
         let started =
             started.and_then(
                 |()| match unread.iter().find(|o| options.iter().any(|x| x == *o)) {
-                    Some(opt) => Err(format!(
-                        "{} has no option `{opt}` (`--param {}.{opt}`); it reads: {}",
-                        inst.process,
-                        inst.process,
-                        params
-                            .asked()
-                            .iter()
-                            .filter(|a| a.as_str() != "goal")
-                            .cloned()
-                            .collect::<Vec<_>>()
-                            .join(", ")
+                    Some(opt) => Err((
+                        Cause::BadParameter,
+                        format!(
+                            "{} has no option `{opt}` (`--param {}.{opt}`); it reads: {}",
+                            inst.process,
+                            inst.process,
+                            params
+                                .asked()
+                                .iter()
+                                .filter(|a| a.as_str() != "goal")
+                                .cloned()
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
                     )),
                     None => Ok(()),
                 },
             );
         match started {
             Ok(()) => slot.running = true,
-            Err(note) => self.fail_instance(i, note),
+            Err((cause, note)) => self.fail_instance(i, cause, note),
         }
     }
 
@@ -378,7 +394,7 @@ impl Executor {
             self.sup.take(e, target);
             if !e.is_epsilon() {
                 let owner = self.sup.owner(e);
-                self.record(e, Kind::Controllable, owner, None);
+                self.record(e, Kind::Controllable, owner, None, None);
                 let is_start = self.sup.alphabet().info(e).label.as_deref() == Some("start");
                 if let (Some(i), true) = (owner, is_start) {
                     self.sync();
@@ -537,7 +553,7 @@ impl Executor {
                 continue; // interrupted earlier this tick: its output is void
             }
             if let Some(why) = fault {
-                self.fail_instance(i, why);
+                self.fail_instance(i, Cause::BehaviourFault, why);
                 if self.ended.is_some() {
                     return;
                 }
@@ -741,6 +757,7 @@ impl Executor {
                 .count(),
             final_state: self.sup.describe(),
             failure_event: self.failure_event.clone(),
+            failure_cause: self.failure_cause,
             seed: self.config.seed,
             faults: std::mem::take(&mut self.faults),
         };

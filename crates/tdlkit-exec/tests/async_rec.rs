@@ -18,9 +18,6 @@ impl Behaviour for Burst {
     fn name(&self) -> &'static str {
         "Burst"
     }
-    fn events(&self) -> &'static [&'static str] {
-        &["more", "over"]
-    }
     fn start(&mut self, _: &Params) -> Result<(), BehaviourError> {
         self.starts += 1;
         self.running = true;

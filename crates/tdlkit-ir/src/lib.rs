@@ -12,3 +12,4 @@
 //! end. Everything in it is typed (arguments, slot paths, statuses, failure causes) and
 //! serialises losslessly to JSON.
 #![deny(missing_docs)]
+pub mod vocabulary;

@@ -143,7 +143,10 @@ impl Diagnostic {
     }
 }
 
-/// The diagnostic codes. Each has a test in `tests/diagnostics.rs`; docs/language.md lists them.
+/// The diagnostic codes of the front end: `E` errors, `W` warnings, `N` notes, `P` platform
+/// findings (`tdl check --platform`). This is their one home: each has a test in
+/// `tests/diagnostics.rs`, which also checks that they are unique and that docs/language.md
+/// lists each of them. (The verifier's `V` codes live in `tdlkit_verify::codes`.)
 pub mod codes {
     /// The input is not UTF-8.
     pub const INVALID_UTF8: &str = "E0001";
@@ -205,6 +208,9 @@ pub mod codes {
     pub const DUPLICATE_IMPORT: &str = "W0006";
     /// A file's process shadows the prelude's process of the same name.
     pub const SHADOWS_PRELUDE: &str = "N0001";
+    /// A leaf's behaviour needs a capability the platform lacks (`tdl check --platform`,
+    /// [`crate::capability`]).
+    pub const PLATFORM_LACKS: &str = "P0001";
 
     /// Every code with a one-line description, in order.
     pub const ALL: &[(&str, &str)] = &[
@@ -253,6 +259,10 @@ pub mod codes {
         (UNDECLARED_PARAMETER, "an undeclared free identifier"),
         (DUPLICATE_IMPORT, "a file imported twice"),
         (SHADOWS_PRELUDE, "a process shadows the prelude's"),
+        (
+            PLATFORM_LACKS,
+            "a behaviour needs a capability the platform lacks",
+        ),
     ];
 }
 

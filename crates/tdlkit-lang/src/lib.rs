@@ -33,6 +33,7 @@
 
 pub mod abstraction;
 pub mod ast;
+pub mod capability;
 pub mod compile;
 pub mod diag;
 pub mod fmt;

@@ -384,6 +384,100 @@ fn every_code_has_a_test() {
 }
 
 #[test]
+fn codes_are_unique_and_documented() {
+    let doc = include_str!("../../../docs/language.md");
+    for (i, (code, what)) in codes::ALL.iter().enumerate() {
+        assert!(
+            codes::ALL[..i].iter().all(|(c, _)| c != code),
+            "{code} twice"
+        );
+        assert!(!what.is_empty());
+        assert!(
+            doc.contains(&format!("| {code} |")),
+            "docs/language.md has no row for {code}"
+        );
+    }
+    // And the table lists no code that is not defined.
+    for line in doc.lines().filter(|l| l.starts_with("| ")) {
+        let cell = line[2..].split(' ').next().unwrap_or("");
+        let is_code = cell.len() == 5
+            && cell.starts_with(['E', 'W', 'N', 'P'])
+            && cell[1..].bytes().all(|b| b.is_ascii_digit());
+        if is_code {
+            assert!(
+                codes::ALL.iter().any(|(c, _)| *c == cell),
+                "docs/language.md lists {cell}, which is no code"
+            );
+        }
+    }
+}
+
+#[test]
+fn p0001_platform_lacks_capability() {
+    use tdlkit_ir::vocabulary::Capability;
+    use tdlkit_lang::capability::{check_platform, PlatformCaps};
+    let src =
+        "Agent := Init ; (Bumper # (GoTo # Detect));\nDoor := Init ; Servo;\nBoth := Door ; Agent;";
+    let p = program(src.as_bytes());
+    assert!(!p.has_errors(), "{}", rendered(src, &p, &[]));
+    // A platform with a drive, a bumper and a camera: no sonar (Detect), no door detector
+    // (Servo).
+    let have = [Capability::Drive, Capability::Bumper, Capability::Camera];
+    let full = Capability::ALL;
+    let sonar = [Capability::Drive, Capability::Sonar];
+    let others = [
+        PlatformCaps {
+            name: "full",
+            capabilities: &full,
+        },
+        PlatformCaps {
+            name: "sonar-only",
+            capabilities: &sonar,
+        },
+    ];
+    let d = check_platform(
+        &p,
+        PlatformCaps {
+            name: "cart",
+            capabilities: &have,
+        },
+        &others,
+    );
+    // One finding per leaf: Both's leaves are Door's and Agent's, reported once.
+    assert_eq!(d.len(), 2, "{}", rendered(src, &p, &d));
+    assert!(d
+        .iter()
+        .all(|d| d.code == codes::PLATFORM_LACKS && d.is_error()));
+    let marked: Vec<&str> = d
+        .iter()
+        .map(|d| {
+            let l = d.primary().unwrap();
+            p.sources().snippet(l.file, l.span)
+        })
+        .collect();
+    assert_eq!(marked, ["Detect", "Servo"]);
+    assert_eq!(
+        d[0].message,
+        "Detect needs sonar, which the cart platform lacks"
+    );
+    assert_eq!(
+        d[0].help.as_deref(),
+        Some("run this task on a platform that has it: full, sonar-only")
+    );
+    assert_eq!(
+        d[1].help.as_deref(),
+        Some("run this task on a platform that has it: full")
+    );
+    // A platform with everything: nothing to report.
+    let all = PlatformCaps {
+        name: "full",
+        capabilities: &full,
+    };
+    assert!(check_platform(&p, all, &others).is_empty());
+    insta::assert_snapshot!("p0001", rendered(src, &p, &d));
+}
+
+#[test]
 fn the_prelude_is_clean() {
     let p = program(b"");
     assert!(p.diagnostics().is_empty(), "{}", rendered("", &p, &[]));

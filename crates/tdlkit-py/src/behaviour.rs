@@ -88,7 +88,6 @@ fn value_from_py(v: &Bound<'_, PyAny>) -> PyResult<Value> {
 /// A Python object acting as a behaviour.
 pub(crate) struct PyBehaviour {
     name: &'static str,
-    events: &'static [&'static str],
     adapter: PyObject,
     fault: Option<String>,
     /// Where a `BaseException` that is not an `Exception` (KeyboardInterrupt, the SIGTERM
@@ -107,14 +106,11 @@ impl PyBehaviour {
     /// The behaviour of one instance of `process`, driven through `adapter`.
     pub(crate) fn new(
         process: &str,
-        events: &[String],
         adapter: PyObject,
         interrupt: Arc<Mutex<Option<PyErr>>>,
     ) -> Self {
-        let events: Vec<&'static str> = events.iter().map(|e| intern(e)).collect();
         PyBehaviour {
             name: intern(process),
-            events: Box::leak(events.into_boxed_slice()),
             adapter,
             fault: None,
             interrupt,
@@ -174,10 +170,6 @@ impl PyBehaviour {
 impl Behaviour for PyBehaviour {
     fn name(&self) -> &'static str {
         self.name
-    }
-
-    fn events(&self) -> &'static [&'static str] {
-        self.events
     }
 
     fn requirements(&self) -> &'static [tdlkit_sim::Capability] {

@@ -382,12 +382,10 @@ impl PyRunner {
                             declared.join(", ")
                         ));
                     }
-                    Ok(Box::new(PyBehaviour::new(
-                        &inst.process,
-                        &events,
-                        adapter,
-                        interrupt.clone(),
-                    )) as Box<dyn Behaviour>)
+                    Ok(
+                        Box::new(PyBehaviour::new(&inst.process, adapter, interrupt.clone()))
+                            as Box<dyn Behaviour>,
+                    )
                 });
             }
             tdlkit_sim::builtin(&inst.process).map_err(|e| format!("{}: {e}", inst.name))
@@ -621,37 +619,9 @@ pub(crate) fn world_geometry(py: Python<'_>, path: &str) -> PyResult<String> {
     Ok(out.to_string())
 }
 
-/// `(name, description, capabilities)` of every built-in platform.
-#[pyfunction]
-pub(crate) fn platforms() -> Vec<(String, String, Vec<String>)> {
-    PLATFORM_NAMES
-        .iter()
-        .filter_map(|n| platform(n).ok())
-        .map(|p| {
-            let caps = p
-                .capabilities()
-                .iter()
-                .map(|c| format!("{c:?}").to_lowercase())
-                .collect();
-            (p.name.clone(), p.description.clone(), caps)
-        })
-        .collect()
-}
-
-/// The capabilities a built-in behaviour needs, lower-case.
-#[pyfunction]
-pub(crate) fn behaviour_requirements(process: &str) -> Vec<String> {
-    tdlkit_sim::behaviour_requirements(process)
-        .iter()
-        .map(|c| format!("{c:?}").to_lowercase())
-        .collect()
-}
-
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRunner>()?;
     m.add_function(wrap_pyfunction!(world_geometry, m)?)?;
     m.add_function(wrap_pyfunction!(check_profile, m)?)?;
-    m.add_function(wrap_pyfunction!(platforms, m)?)?;
-    m.add_function(wrap_pyfunction!(behaviour_requirements, m)?)?;
     Ok(())
 }

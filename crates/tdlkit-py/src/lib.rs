@@ -13,6 +13,7 @@ mod behaviour;
 mod exec;
 mod lang;
 mod verify;
+mod vocab;
 
 use tdlkit_automata as engine;
 use tdlkit_automata::{Automaton, Config, ErrorKind, EventId, StateId};
@@ -516,5 +517,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     lang::register(m)?;
     exec::register(m)?;
     verify::register(m)?;
+    vocab::register(m)?;
     Ok(())
 }

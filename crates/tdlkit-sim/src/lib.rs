@@ -33,7 +33,7 @@ mod sim;
 mod world;
 
 pub use behaviour::{
-    builtin, Behaviour, BehaviourError, FreeCone, Observation, Params, Step, Value, BUILTIN_NAMES,
+    builtin, Behaviour, BehaviourError, FreeCone, Observation, Params, Step, Value,
 };
 pub use geom::{
     point_in_polygon, ray_circle, ray_segment, wrap_angle, Aabb, Circle, Pose, Segment, Vec2,
@@ -51,6 +51,8 @@ pub use sensors::{DoorSighting, GroundCell, LandmarkSighting, SonarReading};
 pub use sim::{
     arbitrate, AgentState, Command, Faults, Priority, Robot, RobotId, SensorFrame, Sim, SimConfig,
 };
+/// Failure-cause codes: the vocabulary's (`tdlkit_ir::vocabulary`).
+pub use tdlkit_ir::vocabulary::Cause;
 pub use world::{
     Door, DoorKind, KnownDoor, KnownMap, Landmark, NamedPoint, NamedPose, Obstacle, Owner, Room,
     Shape, Wall, World, WorldBuilder, WorldError, TABLE_LEG_RADIUS,

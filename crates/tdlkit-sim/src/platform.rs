@@ -13,62 +13,8 @@ use crate::geom::Pose;
 use std::f64::consts::PI;
 use std::fmt;
 
-/// What a platform can do; behaviours declare the ones they need
-/// ([`behaviour_requirements`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Capability {
-    /// A differential-drive base with odometry.
-    Drive,
-    /// An ultrasonic array.
-    Sonar,
-    /// A stereo ground-plane obstacle detector.
-    Stereo,
-    /// A structured-light range sensor (modelled as part of obstacle detection).
-    StructuredLight,
-    /// A door detector on a camera head.
-    DoorDetector,
-    /// A camera that reads landmarks.
-    Camera,
-    /// A contact bumper switch.
-    Bumper,
-}
-
-impl Capability {
-    /// Every capability, in a fixed order.
-    pub const ALL: [Capability; 7] = [
-        Capability::Drive,
-        Capability::Sonar,
-        Capability::Stereo,
-        Capability::StructuredLight,
-        Capability::DoorDetector,
-        Capability::Camera,
-        Capability::Bumper,
-    ];
-
-    /// The name used in messages and files (`door_detector`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Capability::Drive => "drive",
-            Capability::Sonar => "sonar",
-            Capability::Stereo => "stereo",
-            Capability::StructuredLight => "structured_light",
-            Capability::DoorDetector => "door_detector",
-            Capability::Camera => "camera",
-            Capability::Bumper => "bumper",
-        }
-    }
-
-    /// The capability called `name`.
-    pub fn from_name(name: &str) -> Option<Capability> {
-        Capability::ALL.into_iter().find(|c| c.name() == name)
-    }
-}
-
-impl fmt::Display for Capability {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
+/// What a platform can do: the vocabulary's (`tdlkit_ir::vocabulary`), re-exported here.
+pub use tdlkit_ir::vocabulary::Capability;
 
 /// Differential-drive limits and footprint.
 #[derive(Clone, Debug, PartialEq)]
@@ -497,28 +443,10 @@ fn robuter() -> Platform {
 }
 
 /// The capabilities the built-in behaviour for `process` needs (empty for a name that is
-/// not a built-in behaviour, e.g. a user's Python behaviour).
-///
-/// | process | needs |
-/// |---|---|
-/// | Init, GoTo, Explore, Follow | drive |
-/// | Bumper | bumper |
-/// | Retreat | drive, bumper |
-/// | Detect | sonar (uses stereo and structured light too when present) |
-/// | Servo | drive, door_detector |
-/// | Plan, Wait, Timeout | — |
-/// | Localize, LookFor, Locate, Track | camera |
+/// not a built-in behaviour, e.g. a user's Python behaviour): its `needs` in the behaviour
+/// vocabulary ([`tdlkit_ir::vocabulary::BEHAVIOURS`], tabled in docs/behaviours.md).
 pub fn behaviour_requirements(process: &str) -> &'static [Capability] {
-    use Capability::*;
-    match process {
-        "Init" | "GoTo" | "Explore" | "Follow" => &[Drive],
-        "Bumper" => &[Bumper],
-        "Retreat" => &[Drive, Bumper],
-        "Detect" => &[Sonar],
-        "Servo" => &[Drive, DoorDetector],
-        "Localize" | "LookFor" | "Locate" | "Track" => &[Camera],
-        _ => &[],
-    }
+    tdlkit_ir::vocabulary::requirements(process)
 }
 
 #[cfg(test)]

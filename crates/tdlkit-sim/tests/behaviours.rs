@@ -567,7 +567,6 @@ fn timeout_reports_timed_out_after_its_duration_and_never_drives() {
     assert_eq!(rig.sim.robot(rig.id).true_pose(), start);
     let b = builtin("Timeout").unwrap();
     assert!(b.requirements().is_empty());
-    assert_eq!(b.events(), ["timed_out", "timeout_failed"]);
     for bad in [
         Value::Number(-1.0),
         Value::Number(f64::INFINITY),
@@ -577,5 +576,24 @@ fn timeout_reports_timed_out_after_its_duration_and_never_drives() {
             .unwrap()
             .start(&Params::positional([bad]))
             .is_err());
+    }
+}
+
+/// The simulator's constructors are the behaviour vocabulary's: `builtin` makes each of
+/// its behaviours (the object names the process it implements, and needs what the
+/// vocabulary says), and refuses a name the vocabulary lacks, listing the vocabulary's.
+#[test]
+fn builtin_constructs_exactly_the_vocabulary() {
+    use tdlkit_ir::vocabulary::BEHAVIOURS;
+    for v in BEHAVIOURS {
+        let b = builtin(v.name).unwrap_or_else(|e| panic!("{}: {e}", v.name));
+        assert_eq!(b.name(), v.name);
+        assert_eq!(b.requirements(), v.needs, "{}", v.name);
+    }
+    let e = builtin("Dock").unwrap_err();
+    assert!(e.is_unknown());
+    let listed = e.to_string();
+    for v in BEHAVIOURS {
+        assert!(listed.contains(v.name), "{listed}");
     }
 }

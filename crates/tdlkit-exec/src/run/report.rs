@@ -4,6 +4,7 @@
 //! events last) are in `Executor::step_world`.
 
 use tdlkit_automata::Status;
+use tdlkit_ir::vocabulary::Cause;
 use tdlkit_sim::{Step, Value};
 
 use super::{Executor, Fault, Kind, Refusal};
@@ -14,11 +15,12 @@ impl Executor {
     /// move (a behaviour raised in a state without a failure exit), the supervisor cannot
     /// express the instance's failure: the run ends with status `failure` and an
     /// `<instance>.error` entry, rather than leaving the instance stuck until the time limit.
-    pub(super) fn fail_instance(&mut self, i: u32, note: String) {
+    pub(super) fn fail_instance(&mut self, i: u32, cause: Cause, note: String) {
         self.faults.push(Fault {
             t: self.now(),
             instance: self.sup.instances()[i as usize].name.clone(),
             note: note.clone(),
+            cause,
         });
         let local = self.local_state(i);
         let label = local.and_then(|q| {
@@ -34,13 +36,15 @@ impl Executor {
             Some(e) if self.sup.enabled(e) => {
                 let _ = self.sup.fire(e);
                 self.failure_event = Some(self.sup.alphabet().name(e).to_owned());
-                self.record(e, Kind::Uncontrollable, Some(i), Some(note));
+                self.failure_cause = Some(cause);
+                self.record(e, Kind::Uncontrollable, Some(i), Some(note), Some(cause));
                 self.sync();
             }
             _ => {
                 let name = format!("{}.error", self.sup.instances()[i as usize].name);
                 self.failure_event = Some(name.clone());
-                self.record_named(name, Kind::Unexpected, Some(i), Some(note));
+                self.failure_cause = Some(cause);
+                self.record_named(name, Kind::Unexpected, Some(i), Some(note), Some(cause));
                 self.ended = Some("failure".into());
             }
         }
@@ -64,7 +68,13 @@ impl Executor {
         });
         match self.sup.report(i, label) {
             Ok(e) => {
-                self.record(e, Kind::Uncontrollable, Some(i), step.note.clone());
+                self.record(
+                    e,
+                    Kind::Uncontrollable,
+                    Some(i),
+                    step.note.clone(),
+                    step.cause,
+                );
                 match target_status.flatten() {
                     Some(Status::Success) => {
                         let binds = self.sup.instances()[i as usize].binds.clone();
@@ -75,6 +85,7 @@ impl Executor {
                     }
                     Some(Status::Failure) => {
                         self.failure_event = Some(self.sup.alphabet().name(e).to_owned());
+                        self.failure_cause = step.cause;
                     }
                     _ => {}
                 }
@@ -87,7 +98,13 @@ impl Executor {
                         format!("{}.{label}", self.sup.instances()[i as usize].name)
                     }
                 };
-                self.record_named(name, Kind::Unexpected, Some(i), step.note.clone());
+                self.record_named(
+                    name,
+                    Kind::Unexpected,
+                    Some(i),
+                    step.note.clone(),
+                    step.cause,
+                );
                 if self.config.strict {
                     self.ended = Some("failure".into());
                     return false;

@@ -30,6 +30,7 @@ use crate::platform::{behaviour_requirements, Capability, Platform};
 use crate::sim::{AgentState, Command, SensorFrame};
 use crate::world::{Door, KnownMap};
 use std::fmt;
+use tdlkit_ir::vocabulary::Cause;
 
 mod motion;
 mod plan;
@@ -267,6 +268,9 @@ pub struct Step {
     pub free: Vec<FreeCone>,
     /// Why a terminal event happened, for the trace (`"stuck for 20 s"`).
     pub note: Option<String>,
+    /// Why a failure event happened, as a stable code (the vocabulary's failure causes of
+    /// this behaviour, `tdlkit_ir::vocabulary`); tools classify by it, never by `note`.
+    pub cause: Option<Cause>,
 }
 
 /// A cone of space a sensor saw through: apex, axis heading, half-angle, length (metres,
@@ -304,6 +308,11 @@ impl Step {
         self.note = Some(note.into());
         self
     }
+    /// Adds the failure cause (and the note beside it, when there is one).
+    pub fn with_cause(mut self, cause: Cause) -> Step {
+        self.cause = Some(cause);
+        self
+    }
     /// Sets the returned values.
     pub fn with_values(mut self, values: Vec<Value>) -> Step {
         self.values = values;
@@ -319,9 +328,6 @@ impl Step {
 pub trait Behaviour: Send + fmt::Debug {
     /// The process name it implements (`GoTo`).
     fn name(&self) -> &'static str;
-
-    /// The events it may report (the prelude model's uncontrollable events).
-    fn events(&self) -> &'static [&'static str];
 
     /// The capabilities it needs (default: [`behaviour_requirements`] of its name).
     fn requirements(&self) -> &'static [Capability] {
@@ -409,7 +415,9 @@ impl fmt::Display for BehaviourError {
                 write!(
                     f,
                     "no built-in behaviour `{n}` (built in: {})",
-                    BUILTIN_NAMES.join(", ")
+                    tdlkit_ir::vocabulary::names()
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 )
             }
             BehaviourErrorKind::BadParameter {
@@ -425,13 +433,8 @@ impl fmt::Display for BehaviourError {
 
 impl std::error::Error for BehaviourError {}
 
-/// Names accepted by [`builtin`].
-pub const BUILTIN_NAMES: [&str; 15] = [
-    "Init", "Bumper", "GoTo", "Detect", "Servo", "Plan", "Localize", "LookFor", "Locate", "Track",
-    "Explore", "Follow", "Wait", "Retreat", "Timeout",
-];
-
-/// A fresh built-in behaviour for the process `name`.
+/// A fresh built-in behaviour for the process `name`: one of the behaviour vocabulary's
+/// (`tdlkit_ir::vocabulary::BEHAVIOURS`; a test checks that this constructs each of them).
 ///
 /// Keep one object per task instance (parse-tree leaf, plus the copy slot for `::` copies)
 /// and restart it with `start` when the supervisor restarts the instance: Plan hands out
@@ -442,6 +445,13 @@ pub const BUILTIN_NAMES: [&str; 15] = [
 ///
 /// A [`BehaviourError`] (`is_unknown()`) for a name that is not built in.
 pub fn builtin(name: &str) -> Result<Box<dyn Behaviour>, BehaviourError> {
+    let unknown = || BehaviourError {
+        kind: BehaviourErrorKind::Unknown(name.to_string()),
+    };
+    // Only the vocabulary's names: a constructor below that the vocabulary lacks is dead.
+    if tdlkit_ir::vocabulary::behaviour(name).is_none() {
+        return Err(unknown());
+    }
     Ok(match name {
         "Init" => Box::new(Init::default()),
         "Bumper" => Box::new(Bumper::default()),
@@ -458,11 +468,7 @@ pub fn builtin(name: &str) -> Result<Box<dyn Behaviour>, BehaviourError> {
         "Wait" => Box::new(Wait::default()),
         "Retreat" => Box::new(Retreat::default()),
         "Timeout" => Box::new(Timeout::default()),
-        _ => {
-            return Err(BehaviourError {
-                kind: BehaviourErrorKind::Unknown(name.to_string()),
-            })
-        }
+        _ => return Err(unknown()),
     })
 }
 

@@ -11,7 +11,7 @@
 //! (the classic local-minimum fix). The base turns towards the field direction and drives
 //! at a speed that falls with the heading error and near the goal.
 
-use super::{point_param, Behaviour, BehaviourError, Observation, Params, Step, Value};
+use super::{point_param, Behaviour, BehaviourError, Cause, Observation, Params, Step, Value};
 use crate::geom::{wrap_angle, Vec2};
 use crate::sim::Command;
 
@@ -260,9 +260,6 @@ impl Behaviour for GoTo {
     fn name(&self) -> &'static str {
         "GoTo"
     }
-    fn events(&self) -> &'static [&'static str] {
-        &["at_goal", "goal_in_obstacle", "platform_failure"]
-    }
     fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
         self.goal = Some(match p.get("goal", 0) {
             None | Some(Value::None) => GoalSpec::Heading,
@@ -294,7 +291,9 @@ impl Behaviour for GoTo {
         }
         if obs.frame.drive_fault {
             self.done = true;
-            return Step::terminal("platform_failure").with_note("drive fault");
+            return Step::terminal("platform_failure")
+                .with_note("drive fault")
+                .with_cause(Cause::DriveFault);
         }
         let dist = target.dist(pose.position());
         if dist <= self.tolerance {
@@ -308,7 +307,9 @@ impl Behaviour for GoTo {
             || obs.map.occupied(target, 0.5 * r)
         {
             self.done = true;
-            return Step::terminal("goal_in_obstacle").with_note("an obstacle covers the goal");
+            return Step::terminal("goal_in_obstacle")
+                .with_note("an obstacle covers the goal")
+                .with_cause(Cause::GoalInObstacle);
         }
         let (aim, remaining) = match self.route.carrot(obs, target, &self.field, dt) {
             Some((c, rest)) if dist > Route::LOOKAHEAD => (c, rest),
@@ -323,7 +324,8 @@ impl Behaviour for GoTo {
         if stalled > self.stuck_time {
             self.done = true;
             return Step::terminal("goal_in_obstacle")
-                .with_note(format!("stuck: no progress for {:.0} s", self.stuck_time));
+                .with_note(format!("stuck: no progress for {:.0} s", self.stuck_time))
+                .with_cause(Cause::Stuck);
         }
         let slow = if aim == target { 0.6 } else { 0.01 };
         if aim == target && stalled > Self::CREEP_AFTER {
@@ -362,9 +364,6 @@ impl Behaviour for Explore {
     fn name(&self) -> &'static str {
         "Explore"
     }
-    fn events(&self) -> &'static [&'static str] {
-        &["area_explored", "platform_failure"]
-    }
     fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
         self.field.configure("Explore", p, None)?;
         self.distance = p.number("Explore", "distance", 15.0)?;
@@ -383,7 +382,9 @@ impl Behaviour for Explore {
         let (o, h) = *self.origin.get_or_insert((pose.position(), pose.heading()));
         if obs.frame.drive_fault {
             self.done = true;
-            return Step::terminal("platform_failure").with_note("drive fault");
+            return Step::terminal("platform_failure")
+                .with_note("drive fault")
+                .with_cause(Cause::DriveFault);
         }
         let along = (pose.position() - o).dot(h);
         if along >= self.distance {
@@ -425,9 +426,6 @@ impl Behaviour for Follow {
     fn name(&self) -> &'static str {
         "Follow"
     }
-    fn events(&self) -> &'static [&'static str] {
-        &["leader_stopped", "leader_lost"]
-    }
     fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
         self.leader = match p.get("leader", 0) {
             // The paper writes the leader as `agent_A` (`Follow_B(agent_A)`): the agent `A`.
@@ -465,7 +463,8 @@ impl Behaviour for Follow {
             if self.lost > self.lost_time {
                 self.done = true;
                 return Step::terminal("leader_lost")
-                    .with_note(format!("no report of `{}`", self.leader));
+                    .with_note(format!("no report of `{}`", self.leader))
+                    .with_cause(Cause::LeaderLost);
             }
             return Step::drive(Command::STOP);
         };

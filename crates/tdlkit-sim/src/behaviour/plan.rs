@@ -26,7 +26,7 @@
 //! `approach` (3 m), `exit` (0.9 m), `resolution` (0.1 m), `leg_tolerance`,
 //! `leg_timeout`.
 
-use super::{point_param, Behaviour, BehaviourError, Observation, Params, Step, Value};
+use super::{point_param, Behaviour, BehaviourError, Cause, Observation, Params, Step, Value};
 use crate::geom::Vec2;
 use crate::plan::{plan_path, Leg, PlanConfig};
 
@@ -64,9 +64,6 @@ impl Plan {
 impl Behaviour for Plan {
     fn name(&self) -> &'static str {
         "Plan"
-    }
-    fn events(&self) -> &'static [&'static str] {
-        &["path_available", "not_accessible"]
     }
     fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
         let mut goals = Vec::new();
@@ -148,7 +145,9 @@ impl Behaviour for Plan {
         let (path, legs) = match self.legs.as_ref().expect("planned above") {
             Err(e) => {
                 self.running = false;
-                return Step::terminal("not_accessible").with_note(e.clone());
+                return Step::terminal("not_accessible")
+                    .with_note(e.clone())
+                    .with_cause(Cause::GoalUnreachable);
             }
             Ok(x) => x,
         };
@@ -157,6 +156,7 @@ impl Behaviour for Plan {
             return Step {
                 events: vec!["not_accessible"],
                 note: Some("no more legs".into()),
+                cause: Some(Cause::NoMoreLegs),
                 ..Step::default()
             };
         }
@@ -177,6 +177,7 @@ impl Behaviour for Plan {
                     return Step {
                         events: vec!["not_accessible"],
                         note: Some(format!("leg {} not done in time", self.next)),
+                        cause: Some(Cause::LegTimeout),
                         ..Step::default()
                     };
                 }

@@ -10,7 +10,7 @@
 //! metres; `retreated` then, or at once when there is no contact. It is not in the prelude:
 //! a task file declares its model (`examples/campaigns.tdl`).
 
-use super::{Behaviour, BehaviourError, Observation, Params, Step, Value};
+use super::{Behaviour, BehaviourError, Cause, Observation, Params, Step, Value};
 use crate::geom::Vec2;
 use crate::sim::Command;
 
@@ -31,9 +31,6 @@ pub struct Retreat {
 impl Behaviour for Retreat {
     fn name(&self) -> &'static str {
         "Retreat"
-    }
-    fn events(&self) -> &'static [&'static str] {
-        &["obst", "retreated", "retreat_failed"]
     }
     fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
         self.distance = p.number("Retreat", "distance", 0.4)?;
@@ -88,7 +85,9 @@ impl Behaviour for Retreat {
         }
         if self.stalled > self.stuck_time {
             self.running = false;
-            return Step::terminal("retreat_failed").with_note("blocked behind");
+            return Step::terminal("retreat_failed")
+                .with_note("blocked behind")
+                .with_cause(Cause::BlockedBehind);
         }
         Step::drive(Command::new(-self.speed, 0.0))
     }

@@ -22,7 +22,7 @@
 //! turns out not to be passable: the bumper fires, or the front sonar sees a surface at the
 //! door plane (a closed door, or a look-alike taken for a doorway).
 
-use super::{Behaviour, BehaviourError, Observation, Params, Step, Value};
+use super::{Behaviour, BehaviourError, Cause, Observation, Params, Step, Value};
 use crate::geom::{wrap_angle, Vec2};
 use crate::sim::Command;
 
@@ -134,9 +134,6 @@ impl Behaviour for Servo {
     fn name(&self) -> &'static str {
         "Servo"
     }
-    fn events(&self) -> &'static [&'static str] {
-        &["door_completed", "landmark_lost"]
-    }
     fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
         self.expected = None;
         self.any_door = false;
@@ -191,13 +188,16 @@ impl Behaviour for Servo {
                 None => {
                     self.phase = Phase::Done;
                     return Step::terminal("landmark_lost")
-                        .with_note(format!("the map has no door `{name}`"));
+                        .with_note(format!("the map has no door `{name}`"))
+                        .with_cause(Cause::UnknownDoor);
                 }
             }
         }
         if obs.frame.bumper {
             self.phase = Phase::Done;
-            return Step::terminal("landmark_lost").with_note("not passable: contact at the door");
+            return Step::terminal("landmark_lost")
+                .with_note("not passable: contact at the door")
+                .with_cause(Cause::MistakenDoorway);
         }
         let seen = self.update_estimate(obs);
         let in_view = |c: Vec2| {
@@ -220,7 +220,9 @@ impl Behaviour for Servo {
         let Some((c, through)) = self.estimate else {
             if self.unseen > self.lost_time {
                 self.phase = Phase::Done;
-                return Step::terminal("landmark_lost").with_note("no door in sight");
+                return Step::terminal("landmark_lost")
+                    .with_note("no door in sight")
+                    .with_cause(Cause::DoorNotSeen);
             }
             // Acquire: face where the door should be, or scan.
             let w = match self.expected {
@@ -237,7 +239,9 @@ impl Behaviour for Servo {
         }
         if self.phase != Phase::Pass && self.unseen > self.lost_time {
             self.phase = Phase::Done;
-            return Step::terminal("landmark_lost").with_note("the door went out of sight");
+            return Step::terminal("landmark_lost")
+                .with_note("the door went out of sight")
+                .with_cause(Cause::DoorLost);
         }
         let n = Vec2::from_angle(through);
         let rel = pose.position() - c;
@@ -279,7 +283,8 @@ impl Behaviour for Servo {
                 if along < 0.0 && along > -1.2 && self.front_blocked(obs, -along) {
                     self.phase = Phase::Done;
                     return Step::terminal("landmark_lost")
-                        .with_note("not passable: a surface at the door plane");
+                        .with_note("not passable: a surface at the door plane")
+                        .with_cause(Cause::MistakenDoorway);
                 }
                 // PID on the heading error towards the axis.
                 let err = wrap_angle(heading_err - (1.5 * lateral).atan());

@@ -1,6 +1,6 @@
 //! Init, Bumper, Detect, Wait and Timeout.
 
-use super::{Behaviour, BehaviourError, FreeCone, Observation, Params, Step, Value};
+use super::{Behaviour, BehaviourError, Cause, FreeCone, Observation, Params, Step, Value};
 use crate::geom::Vec2;
 use crate::sim::{Command, Priority};
 
@@ -18,9 +18,6 @@ impl Behaviour for Init {
     fn name(&self) -> &'static str {
         "Init"
     }
-    fn events(&self) -> &'static [&'static str] {
-        &["robot_active", "robot_failure"]
-    }
     fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
         self.duration = p
             .named("duration")
@@ -36,13 +33,14 @@ impl Behaviour for Init {
         }
         if obs.frame.drive_fault || obs.frame.sensor_fault {
             self.running = false;
-            let what = if obs.frame.drive_fault {
-                "drive"
+            let (what, cause) = if obs.frame.drive_fault {
+                ("drive", Cause::DriveFault)
             } else {
-                "sensors"
+                ("sensors", Cause::SensorFailure)
             };
             return Step::terminal("robot_failure")
-                .with_note(format!("{what} failed the self-test"));
+                .with_note(format!("{what} failed the self-test"))
+                .with_cause(cause);
         }
         self.elapsed += dt;
         if self.elapsed + 1e-9 >= self.duration.unwrap_or(obs.platform.init_time) {
@@ -69,9 +67,6 @@ impl Behaviour for Bumper {
     fn name(&self) -> &'static str {
         "Bumper"
     }
-    fn events(&self) -> &'static [&'static str] {
-        &["collision"]
-    }
     fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
         self.sonar_distance = p.number("Bumper", "sonar_distance", 0.2)?;
         self.running = true;
@@ -93,7 +88,9 @@ impl Behaviour for Bumper {
         }
         if hit {
             self.running = false;
-            let mut s = Step::terminal("collision").with_values(vec![Value::Pose(obs.odom())]);
+            let mut s = Step::terminal("collision")
+                .with_values(vec![Value::Pose(obs.odom())])
+                .with_cause(Cause::Collision);
             s.command = Some(Command {
                 v: 0.0,
                 w: 0.0,
@@ -151,9 +148,6 @@ impl Behaviour for Detect {
     fn name(&self) -> &'static str {
         "Detect"
     }
-    fn events(&self) -> &'static [&'static str] {
-        &["obst", "sensor_failure"]
-    }
     fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
         self.look_ahead = p.number("Detect", "look_ahead", 2.5)?;
         self.margin = p.number("Detect", "margin", 0.3)?;
@@ -184,7 +178,9 @@ impl Behaviour for Detect {
         }
         if obs.frame.sensor_fault {
             self.running = false;
-            return Step::terminal("sensor_failure").with_note("obstacle sensors failed");
+            return Step::terminal("sensor_failure")
+                .with_note("obstacle sensors failed")
+                .with_cause(Cause::SensorFailure);
         }
         let pose = obs.odom();
         let source = match self.source {
@@ -339,9 +335,6 @@ impl Behaviour for Wait {
     fn name(&self) -> &'static str {
         "Wait"
     }
-    fn events(&self) -> &'static [&'static str] {
-        &["done", "wait_failed"]
-    }
     fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
         self.clock.start("Wait", p)
     }
@@ -370,14 +363,15 @@ impl Behaviour for Timeout {
     fn name(&self) -> &'static str {
         "Timeout"
     }
-    fn events(&self) -> &'static [&'static str] {
-        &["timed_out", "timeout_failed"]
-    }
     fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
         self.clock.start("Timeout", p)
     }
     fn step(&mut self, _obs: &Observation<'_>, dt: f64) -> Step {
-        self.clock.step(dt, "timed_out")
+        let mut s = self.clock.step(dt, "timed_out");
+        if !s.events.is_empty() {
+            s.cause = Some(Cause::TimedOut);
+        }
+        s
     }
     fn stop(&mut self) {
         self.clock.running = false;

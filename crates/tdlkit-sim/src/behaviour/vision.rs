@@ -1,6 +1,6 @@
 //! Localize, LookFor / Locate and Track: behaviours on the landmark camera.
 
-use super::{Behaviour, BehaviourError, Observation, Params, Step, Value};
+use super::{Behaviour, BehaviourError, Cause, Observation, Params, Step, Value};
 use crate::geom::{wrap_angle, Pose, Vec2};
 use crate::sim::Command;
 
@@ -117,9 +117,6 @@ impl Behaviour for Localize {
     fn name(&self) -> &'static str {
         "Localize"
     }
-    fn events(&self) -> &'static [&'static str] {
-        &["robot_re_initialized", "unable_to_localize"]
-    }
     fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
         self.timeout = p.number("Localize", "timeout", 5.0)?;
         self.scan = p.number("Localize", "scan", 0.0)? != 0.0;
@@ -172,6 +169,7 @@ impl Behaviour for Localize {
             return Step {
                 events: vec!["unable_to_localize"],
                 note: Some(format!("{} known landmarks in view", pairs.len())),
+                cause: Some(Cause::TooFewLandmarks),
                 command: self.scan.then_some(Command::STOP),
                 ..Step::default()
             };
@@ -238,13 +236,6 @@ impl Behaviour for LookFor {
             "LookFor"
         }
     }
-    fn events(&self) -> &'static [&'static str] {
-        if self.locate {
-            &["landmark_located", "landmark_not_found"]
-        } else {
-            &["target_found", "target_not_found"]
-        }
-    }
     fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
         let key = if self.locate { "landmark" } else { "target" };
         self.target = match p.get(key, 0) {
@@ -290,7 +281,7 @@ impl Behaviour for LookFor {
         self.elapsed += dt;
         if self.turned >= std::f64::consts::TAU || self.elapsed >= self.timeout {
             self.running = false;
-            return Step::terminal(missed);
+            return Step::terminal(missed).with_cause(Cause::NotFound);
         }
         Step::drive(Command::new(0.0, self.turn_rate))
     }
@@ -312,9 +303,6 @@ pub struct Track {
 impl Behaviour for Track {
     fn name(&self) -> &'static str {
         "Track"
-    }
-    fn events(&self) -> &'static [&'static str] {
-        &["target_lost"]
     }
     fn start(&mut self, p: &Params) -> Result<(), BehaviourError> {
         self.target = match p.get("target", 0) {
@@ -356,7 +344,7 @@ impl Behaviour for Track {
                 self.unseen += dt;
                 if self.unseen > self.lost_time {
                     self.running = false;
-                    return Step::terminal("target_lost");
+                    return Step::terminal("target_lost").with_cause(Cause::TargetLost);
                 }
                 Step::drive(Command::STOP)
             }
