@@ -9,11 +9,13 @@ from pathlib import Path
 
 from click.testing import CliRunner
 
+import tdlkit
 from tdlkit import _core
 from tdlkit import experiment as X
+from tdlkit.behaviour import Behaviour, Observation, Step
 from tdlkit.cli import main
 from tdlkit.plots import DRIVER_COLOURS
-from tdlkit.run import platforms
+from tdlkit.run import platforms, run
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "examples" / "paper.tdl"
@@ -102,3 +104,33 @@ def test_check_platform_renders_p0001_like_other_diagnostics() -> None:
     assert ok.exit_code == 0, ok.output
     bad = CliRunner().invoke(main, ["check", str(PAPER), "--platform", "pioneer"])
     assert bad.exit_code == 2 and "Traceback" not in bad.output
+
+
+class StuckGoTo(Behaviour):
+    """Gives up at once, saying why with a code (or, as ``Bad``, with a string that is none)."""
+
+    process = "GoTo"
+    events = ("at_goal", "goal_in_obstacle", "platform_failure")
+    cause = "stuck"
+
+    def step(self, obs: Observation, dt: float) -> Step:
+        return Step(events=["goal_in_obstacle"], note="gave up", cause=self.cause)
+
+
+class BadCauseGoTo(StuckGoTo):
+    cause = "gave-up"
+
+
+def test_a_python_behaviour_reports_a_cause_code() -> None:
+    prog = tdlkit.parse("Go := Init ; GoTo((1.0, -4.0));")
+    r = run(prog, world="grasp-lab", seed=0, behaviours=[StuckGoTo], max_time=30)
+    assert r.status == "failure"
+    last = r.trace[-1]
+    assert last["event"] == "GoTo1.goal_in_obstacle" and last["cause"] == "stuck"
+    assert r.summary["failure_cause"] == "stuck"
+    assert X.failure_cause(r.summary, r.trace) == "stuck"
+    bad = run(prog, world="grasp-lab", seed=0, behaviours=[BadCauseGoTo], max_time=30)
+    assert bad.status == "failure"
+    (fault,) = bad.summary["faults"]
+    assert "'gave-up', which is no failure-cause code" in fault["note"]
+    assert fault["cause"] == "behaviour-fault"

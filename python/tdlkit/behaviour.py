@@ -39,6 +39,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
+from tdlkit import _core
+
+_CAUSES = tuple(_core.failure_causes())
+
 
 class _Overrun(BaseException):
     """Raised inside a behaviour's step by the watchdog (a BaseException, so a behaviour's
@@ -89,6 +93,10 @@ class Step:
     """Obstacle points carried by an ``obst`` event (odometry frame)."""
     note: str | None = None
     """Why a terminal event happened, for the trace."""
+    cause: str | None = None
+    """Why a failure event happened, as a failure-cause code of the vocabulary
+    (``"stuck"``, ``"mistaken-doorway"``; ``tdlkit._core.failure_causes()``,
+    docs/behaviours.md): what campaigns classify by. Another string is a fault."""
 
 
 class Params:
@@ -263,12 +271,17 @@ class _Adapter:
                 f"step reported {', '.join(map(repr, undeclared))}, which "
                 f"{type(self._b).__name__}.events does not declare ({declared})"
             )
+        if s.cause is not None and s.cause not in _CAUSES:
+            raise ValueError(
+                f"step gave the cause {s.cause!r}, which is no failure-cause code "
+                f"(codes: {', '.join(_CAUSES)})"
+            )
         return s
 
     def step(self, obs: dict[str, Any], dt: float) -> tuple[Any, ...]:
         out = self._guarded(self._step, obs, dt)
         s = out if isinstance(out, Step) else Step()
-        return (list(s.events), s.command, list(s.values), list(s.obstacles), s.note)
+        return (list(s.events), s.command, list(s.values), list(s.obstacles), s.note, s.cause)
 
     def stop(self) -> None:
         if self._abandoned is None:

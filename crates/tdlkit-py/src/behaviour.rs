@@ -2,9 +2,9 @@
 //! observation handed to `step`, and how a Python exception becomes a fault.
 //!
 //! A Python behaviour is driven through an adapter object (see `tdlkit.behaviour`) with
-//! `start(params)`, `step(observation, dt) -> (events, command, values, obstacles, note)`,
-//! `stop()` and `fault()`; the adapter owns the step-time watchdog (a worker thread it can
-//! abandon). An `Exception` is the behaviour's fault; any other `BaseException`
+//! `start(params)`, `step(observation, dt) -> (events, command, values, obstacles, note,
+//! cause)`, `stop()` and `fault()`; the adapter owns the step-time watchdog (a worker
+//! thread it can abandon). An `Exception` is the behaviour's fault; any other `BaseException`
 //! (KeyboardInterrupt, the SIGTERM handler's) is an interruption of the run, handed to the
 //! runner.
 
@@ -15,7 +15,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use tdlkit_sim::{Behaviour, Command, Observation, Params, Pose, Step, Value, Vec2};
+use tdlkit_sim::{Behaviour, Cause, Command, Observation, Params, Pose, Step, Value, Vec2};
 
 /// Labels reported by Python behaviours live as long as the process: the executor's `Step`
 /// holds `&'static str` labels. The set is bounded by the distinct labels ever used.
@@ -204,6 +204,12 @@ impl Behaviour for PyBehaviour {
                 let values: Vec<Bound<'_, PyAny>> = out.get_item(2)?.extract()?;
                 let obstacles: Vec<(f64, f64)> = out.get_item(3)?.extract()?;
                 let note: Option<String> = out.get_item(4)?.extract()?;
+                let cause = match out.get_item(5)?.extract::<Option<String>>()? {
+                    None => None,
+                    Some(c) => Some(Cause::from_code(&c).ok_or_else(|| {
+                        PyValueError::new_err(format!("`{c}` is no failure-cause code"))
+                    })?),
+                };
                 let mut step = Step {
                     events: events.iter().map(|e| intern(e)).collect(),
                     command: command.map(|(v, w)| Command::new(v, w)),
@@ -215,6 +221,7 @@ impl Behaviour for PyBehaviour {
                     ..Step::default()
                 };
                 step.note = note;
+                step.cause = cause;
                 Ok(step)
             })();
             match result {
