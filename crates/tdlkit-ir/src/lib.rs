@@ -17,6 +17,7 @@ pub mod hybrid;
 pub mod span;
 pub mod status;
 pub mod task;
+pub mod vocabulary;
 
 pub use hybrid::{Hybrid, HybridNode, Part};
 pub use span::{FileId, Span};

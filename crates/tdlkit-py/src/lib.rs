@@ -15,6 +15,7 @@ mod exec;
 mod lang;
 mod task;
 mod verify;
+mod vocab;
 
 use tdlkit_automata as engine;
 use tdlkit_automata::{Automaton, Config, EventId, StateId};
@@ -491,5 +492,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     exec::register(m)?;
     task::register(m)?;
     verify::register(m)?;
+    vocab::register(m)?;
     Ok(())
 }
