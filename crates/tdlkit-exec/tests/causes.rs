@@ -17,9 +17,11 @@ fn run(task: &str) -> RunResult {
     let compiled = program
         .compile(Some("T"), &CompileOptions::default())
         .unwrap();
-    let world =
-        World::load(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../worlds/grasp-lab.toml"))
-            .unwrap();
+    let world = World::load(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../python/tdlkit/data/worlds/grasp-lab.toml"),
+    )
+    .unwrap();
     let config = RunConfig {
         seed: 3,
         max_time: 30.0,
