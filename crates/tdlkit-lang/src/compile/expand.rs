@@ -1,7 +1,13 @@
 //! The expanded task tree: task uses inlined, agent subscripts resolved, every leaf given
 //! its instance name (the naming scheme of the parent module's docs).
 
-use super::*;
+use std::collections::HashMap;
+
+use super::{Arg, MAX_TASK_DEPTH};
+use crate::ast::{ArgKind, BinOp, BindOp, Expr, ExprKind};
+use crate::diag::{codes, Diagnostic};
+use crate::program::{Program, Resolved};
+use crate::span::{FileId, Span};
 
 /// A node of the expanded task: task uses inlined, agents resolved.
 #[derive(Clone, Debug)]

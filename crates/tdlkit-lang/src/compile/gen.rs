@@ -5,7 +5,13 @@
 //! `S`, synchronising the same way (see `live.rs`).
 
 use super::live::LiveTable;
-use super::*;
+use rustc_hash::FxHashMap;
+use tdlkit_automata::{EventInfo, Scope, Status};
+
+use super::{Active, CompileOptions, Instance, Node, EMPTY, EPS};
+use crate::ast::{BinOp, BindOp};
+use crate::diag::{codes, Diagnostic};
+use crate::program::Program;
 
 /// A mutable generator used during compilation.
 #[derive(Clone, Debug, Default)]

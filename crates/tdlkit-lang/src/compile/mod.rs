@@ -38,15 +38,11 @@
 
 use std::collections::HashMap;
 
-use rustc_hash::FxHashMap;
-use tdlkit_automata::{
-    Alphabet, Automaton, AutomatonBuilder, EventId, EventInfo, Scope, StateId, Status,
-};
+use tdlkit_automata::{Alphabet, Automaton, AutomatonBuilder, EventId, EventInfo, StateId, Status};
 
-use crate::ast::{ArgKind, BinOp, BindOp, Expr, ExprKind};
 use crate::diag::{codes, Diagnostic};
-use crate::program::{Program, Resolved};
-use crate::span::{FileId, Span};
+use crate::program::Program;
+use crate::span::FileId;
 
 /// The ε label inside [`Gen`].
 pub(crate) const EPS: u32 = u32::MAX;
