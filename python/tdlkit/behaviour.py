@@ -77,6 +77,45 @@ class Observation:
     """The drive reports a fault."""
     sensor_fault: bool = False
     """The obstacle sensors report a fault."""
+    doors: list[DoorSighting] = field(default_factory=list)
+    """Doorways the door detector sees this tick (robots with one: the Robuter)."""
+    landmarks: list[LandmarkSighting] = field(default_factory=list)
+    """Coded landmarks the camera sees this tick."""
+
+    def __post_init__(self) -> None:
+        # The executor hands sightings over as tuples; a behaviour reads them by name.
+        self.doors = [d if isinstance(d, DoorSighting) else DoorSighting(*d) for d in self.doors]
+        self.landmarks = [
+            x if isinstance(x, LandmarkSighting) else LandmarkSighting(*x) for x in self.landmarks
+        ]
+
+
+@dataclass(frozen=True)
+class DoorSighting:
+    """A doorway the door detector reports (robot frame)."""
+
+    range: float
+    """Distance to the door's centre, metres."""
+    bearing: float
+    """Bearing of the centre, radians, counter-clockwise."""
+    through: float
+    """Direction of the way through, radians."""
+    width: float
+    """Estimated clear width, metres."""
+    appearance: float
+    """How door-like it looks (about 1 for a doorway, less for a look-alike)."""
+
+
+@dataclass(frozen=True)
+class LandmarkSighting:
+    """A coded landmark the camera reports (robot frame)."""
+
+    name: str
+    """The landmark's name (its code)."""
+    range: float
+    """Distance, metres."""
+    bearing: float
+    """Bearing, radians, counter-clockwise."""
 
 
 @dataclass
@@ -97,6 +136,9 @@ class Step:
     """Why a failure event happened, as a failure-cause code of the vocabulary
     (``"stuck"``, ``"mistaken-doorway"``; ``tdlkit._core.failure_causes()``,
     docs/behaviours.md): what campaigns classify by. Another string is a fault."""
+    odometry_reset: tuple[float, float, float] | None = None
+    """A corrected pose ``(x, y, θ)`` the odometry is reset to (what Localize does after
+    sighting a landmark); the obstacle memory moves with it."""
 
 
 class Params:
@@ -281,7 +323,15 @@ class _Adapter:
     def step(self, obs: dict[str, Any], dt: float) -> tuple[Any, ...]:
         out = self._guarded(self._step, obs, dt)
         s = out if isinstance(out, Step) else Step()
-        return (list(s.events), s.command, list(s.values), list(s.obstacles), s.note, s.cause)
+        return (
+            list(s.events),
+            s.command,
+            list(s.values),
+            list(s.obstacles),
+            s.note,
+            s.cause,
+            s.odometry_reset,
+        )
 
     def stop(self) -> None:
         if self._abandoned is None:
@@ -306,4 +356,12 @@ def adapters(classes: Sequence[type[Behaviour]]) -> dict[str, Any]:
     return out
 
 
-__all__ = ["Behaviour", "Observation", "Params", "Step", "adapters"]
+__all__ = [
+    "Behaviour",
+    "DoorSighting",
+    "LandmarkSighting",
+    "Observation",
+    "Params",
+    "Step",
+    "adapters",
+]

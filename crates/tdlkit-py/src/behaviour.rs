@@ -163,6 +163,19 @@ impl PyBehaviour {
             .collect();
         d.set_item("agents", agents)?;
         d.set_item("platform", &obs.platform.name)?;
+        // What the camera-based behaviours (Servo, Localize, LookFor, Locate, Track) read.
+        let doors: Vec<(f64, f64, f64, f64, f64)> = f
+            .doors
+            .iter()
+            .map(|s| (s.range, s.bearing, s.through, s.width, s.appearance))
+            .collect();
+        d.set_item("doors", doors)?;
+        let landmarks: Vec<(String, f64, f64)> = f
+            .landmarks
+            .iter()
+            .map(|l| (l.name.clone(), l.range, l.bearing))
+            .collect();
+        d.set_item("landmarks", landmarks)?;
         Ok(d)
     }
 }
@@ -222,6 +235,8 @@ impl Behaviour for PyBehaviour {
                 };
                 step.note = note;
                 step.cause = cause;
+                let reset: Option<(f64, f64, f64)> = out.get_item(6)?.extract()?;
+                step.odometry_reset = reset.map(|(x, y, t)| tdlkit_sim::Pose::new(x, y, t));
                 Ok(step)
             })();
             match result {
