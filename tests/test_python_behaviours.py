@@ -5,6 +5,7 @@ runs in the shipped worlds; each behaviour turns in place until its sensor repor
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 import tdlkit
 from tdlkit.behaviour import Behaviour, DoorSighting, LandmarkSighting, Observation, Step
@@ -16,7 +17,7 @@ RESET = (0.5, -5.0, 1.2)
 class TurnAndLocalize(Behaviour):
     process = "Localize"
     events = ("robot_re_initialized", "unable_to_localize")
-    seen: list[LandmarkSighting] = []
+    seen: ClassVar[list[LandmarkSighting]] = []
 
     def step(self, obs: Observation, dt: float) -> Step:
         if obs.landmarks:
@@ -47,7 +48,7 @@ def test_a_python_localize_sees_landmarks_and_resets_the_odometry() -> None:
 class TurnToDoor(Behaviour):
     process = "Servo"
     events = ("door_completed", "landmark_lost")
-    seen: list[DoorSighting] = []
+    seen: ClassVar[list[DoorSighting]] = []
 
     def step(self, obs: Observation, dt: float) -> Step:
         if obs.doors:
