@@ -78,8 +78,8 @@ class Run:
     """Robot poses per tick (true and odometry), the driving behaviour, sonar rays."""
     detected: list[tuple[str, list[tuple[float, float]]]]
     """Obstacle points Detect reported, per agent."""
-    supervisor: list[tuple[float, int, str, list[str]]]
-    """``(t, state, description, events)`` after each tick."""
+    supervisor: list[tuple[float, int, str, list[str], list[str], str | None]]
+    """``(t, state, description, events, live instances, final status)`` after each tick."""
     world: str
     """The world file."""
     goal: tuple[float, float] | None
@@ -170,9 +170,7 @@ class Run:
                 log.frames(s["t"], (x, y, th), (ox, oy, oth), prefix=prefix)
                 if s["sonar"]:
                     log.sonar(s["t"], [tuple(r) for r in s["sonar"]], prefix=prefix)
-            for t, state, desc, events in self.supervisor:
-                active = [] if desc in ("success", "failure", "bound", "-") else desc.split(", ")
-                status = desc if desc in ("success", "failure", "bound") else None
+            for t, state, desc, events, active, status in self.supervisor:
                 log.supervisor(t, state, desc, active, events, status)
             for e in self.trace:
                 if e.get("note"):

@@ -8,6 +8,16 @@ use tdlkit_ir::vocabulary::Cause;
 use tdlkit_ir::{Instance, RunStatus};
 use tdlkit_sim::{Behaviour, Platform, Pose, Value, Vec2};
 
+/// The supervisor after one tick (see [`RunResult::supervisor`]).
+pub type SupervisorSample = (
+    f64,
+    u32,
+    String,
+    Vec<String>,
+    Vec<String>,
+    Option<RunStatus>,
+);
+
 /// One robot of the run.
 #[derive(Clone, Debug)]
 pub struct AgentConfig {
@@ -171,6 +181,8 @@ pub struct RunResult {
     pub detected: Vec<(String, Vec<(f64, f64)>)>,
     /// When each point of `detected` was reported, per agent (simulated seconds).
     pub detected_times: Vec<(String, Vec<f64>)>,
-    /// Supervisor state after each tick: `(t, state, description, events of the tick)`.
-    pub supervisor: Vec<(f64, u32, String, Vec<String>)>,
+    /// Supervisor state after each tick: `(t, state, description, events of the tick, live
+    /// instances as `instance:local state`, final status)`: the live list is built from the
+    /// supervisor's provenance, so no reader splits the description.
+    pub supervisor: Vec<SupervisorSample>,
 }

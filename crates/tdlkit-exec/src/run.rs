@@ -69,12 +69,12 @@ pub struct Executor {
     config: RunConfig,
     trace: Vec<TraceEntry>,
     samples: Vec<Sample>,
-    sup_log: Vec<(f64, u32, String, Vec<String>)>,
+    sup_log: Vec<crate::record::SupervisorSample>,
     tick_events: Vec<String>,
     /// The non-empty behaviour steps of the current tick (a buffer kept across ticks).
     outputs: Vec<(u32, Step, Option<String>)>,
-    /// `(supervisor version, state, description)` logged last.
-    last_logged: Option<(u64, u32, String)>,
+    /// `(supervisor version, state, description, live instances)` logged last.
+    last_logged: Option<(u64, u32, String, Vec<String>)>,
     failure_event: Option<String>,
     /// The cause reported with `failure_event`.
     failure_cause: Option<Cause>,
@@ -726,13 +726,30 @@ impl Executor {
         if self
             .last_logged
             .as_ref()
-            .is_none_or(|(v, _, _)| *v != version)
+            .is_none_or(|(v, _, _, _)| *v != version)
         {
-            self.last_logged = Some((version, self.sup.state().0, self.sup.describe()));
+            let instances = self.sup.instances();
+            let live = self
+                .sup
+                .active()
+                .iter()
+                .map(|a| {
+                    let i = &instances[a.instance as usize];
+                    format!("{}:{}", i.name, i.states[a.state as usize])
+                })
+                .collect();
+            self.last_logged = Some((version, self.sup.state().0, self.sup.describe(), live));
         }
-        let (_, state, describe) = self.last_logged.as_ref().expect("set above");
-        self.sup_log
-            .push((self.stamp(), *state, describe.clone(), events));
+        let status = self.sup.status().map(RunStatus::from);
+        let (_, state, describe, live) = self.last_logged.as_ref().expect("set above");
+        self.sup_log.push((
+            self.stamp(),
+            *state,
+            describe.clone(),
+            events,
+            live.clone(),
+            status,
+        ));
     }
 
     /// Ends the run (stopping every behaviour) and returns its record.

@@ -456,11 +456,12 @@ fn same_runs_k(file: &str, task: &str, world: &str, platform_name: &str, agents:
             bytes(&b),
             "{task} k {k} seed {seed}: bytes differ"
         );
-        let descr = |r: &RunResult| -> Vec<(f64, String, Vec<String>)> {
+        // Everything but the state number (hybrid states are numbered as visited).
+        let descr = |r: &RunResult| {
             r.supervisor
                 .iter()
-                .map(|(t, _, d, e)| (*t, d.clone(), e.clone()))
-                .collect()
+                .map(|(t, _, d, e, live, st)| (*t, d.clone(), e.clone(), live.clone(), *st))
+                .collect::<Vec<_>>()
         };
         assert_eq!(descr(&a), descr(&b), "{task} seed {seed}: supervisor logs");
     }
