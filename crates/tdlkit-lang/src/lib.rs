@@ -6,18 +6,21 @@
 //! pipeline is
 //!
 //! ```text
-//! bytes ─lexer─▶ tokens ─parser─▶ AST ─program─▶ checked program ─compile─▶ Automaton
+//! bytes ─lexer─▶ tokens ─parser─▶ AST ─program─▶ checked Program ─compile_task─▶ CompiledTask
 //!                                   └─fmt / tree─▶ text
 //! ```
 //!
-//! - [`span`]: byte spans, file ids, the source map; [`diag`]: diagnostics as data, with
-//!   rustc-like and JSON renderings;
-//! - [`token`], [`lexer`], [`parser`], [`ast`]: syntax; [`fmt`]: the canonical formatter;
-//!   [`tree`]: the paper's Figure-6 parse tree (text, DOT);
-//! - [`prelude`]: the behaviour models in scope everywhere; [`program`]: loading, imports,
-//!   name resolution and every check; [`props`]: `property` declarations for `tdl verify`;
-//!   [`compile`]: the operators' constructions; [`hybrid`]: the split form whose operators
-//!   the executor interprets on the fly, for tasks too large to compile whole.
+//! The compiled task (`tdlkit_ir::CompiledTask`) is the one value that leaves the front end
+//! for the executor and the binding (docs/architecture.md). The public modules are the
+//! vocabulary a tool needs: [`span`] (byte spans, file ids, the source map), [`diag`]
+//! (diagnostics as data, rustc-like and JSON renderings, every E/W/N/P code), [`ast`] and
+//! [`parser`] (syntax, for formatters and the verifier's property atoms), [`fmt`] (the
+//! canonical formatter), [`tree`] (the paper's Figure-6 parse tree), [`prelude`] (the
+//! behaviour models in scope everywhere), [`program`] (loading, imports, name resolution,
+//! every check), [`props`] (`property` declarations for `tdl verify`), [`capability`] (the
+//! platform check), [`compile`] (the operators' constructions). The lexer, the tokens, the
+//! hybrid splitter and the compositional abstraction are private; their results are
+//! re-exported below ([`compile_hybrid`], [`compile_abstracted`]).
 //!
 //! # Example
 //! ```
@@ -31,14 +34,14 @@
 //! ```
 #![deny(missing_docs)]
 
-pub mod abstraction;
+mod abstraction;
 pub mod ast;
 pub mod capability;
 pub mod compile;
 pub mod diag;
 pub mod fmt;
-pub mod hybrid;
-pub mod lexer;
+mod hybrid;
+mod lexer;
 pub mod parser;
 pub mod prelude;
 pub mod program;
@@ -46,7 +49,7 @@ pub mod props;
 pub mod span;
 #[doc(hidden)]
 pub mod testing;
-pub mod token;
+mod token;
 pub mod tree;
 
 pub use abstraction::{
