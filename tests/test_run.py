@@ -316,7 +316,7 @@ def test_a_hundred_parallel_waits_run_hybrid_tick_by_tick() -> None:
     while not runner.tick():
         ticks += 1
     assert 30 <= ticks <= 32
-    summary = json.loads(runner.finish())["summary"]
+    summary = runner.finish()["summary"]
     assert summary["status"] == "success" and summary["events"] == 200
 
 

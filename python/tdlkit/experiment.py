@@ -235,7 +235,7 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
         profile=s.profile or None,
     )
     runner.advance(s.max_time + 1.0)
-    raw = json.loads(runner.finish(full=keep))
+    raw = runner.finish(full=keep)
     summary = raw["summary"]
     success = summary["status"] == "success" and (s.success != "goal" or summary["goal_reached"])
     if d.goal_occupied and success:

@@ -373,7 +373,7 @@ def run(
     except KeyboardInterrupt as exc:
         stopped = exc
         runner.interrupt()
-    raw = json.loads(runner.finish())
+    raw = runner.finish()
     summary = raw["summary"]
     settings = (start, goal, max_time, strict, copies)
     summary["provenance"] = provenance(

@@ -423,7 +423,7 @@ impl PyRunner {
     /// keeps only the entries of the event that ended the run, and `samples`, `detected`
     /// and `supervisor` are empty: a long run's JSON is then a few hundred bytes.
     #[pyo3(signature = (full=true))]
-    fn finish(&self, py: Python<'_>, full: bool) -> PyResult<String> {
+    fn finish(&self, py: Python<'_>, full: bool) -> PyResult<PyObject> {
         let exec = self.exec.lock().unwrap_or_else(|e| e.into_inner()).take();
         let exec = exec.ok_or_else(|| PyValueError::new_err("the run is finished"))?;
         let mut result = py.allow_threads(move || exec.finish());
@@ -443,7 +443,10 @@ impl PyRunner {
         let mut out =
             serde_json::to_value(&result).map_err(|e| PyValueError::new_err(e.to_string()))?;
         out["goal"] = serde_json::json!(self.goal.map(|g| (g.x, g.y)));
-        Ok(out.to_string())
+        // Python objects straight from the serde form: no JSON text crosses the binding.
+        pythonize::pythonize(py, &out)
+            .map(|o| o.unbind())
+            .map_err(|e| PyValueError::new_err(e.to_string()))
     }
 }
 
