@@ -74,3 +74,37 @@ def test_a_python_servo_sees_doors_with_their_appearance() -> None:
     assert seen and all(isinstance(d, DoorSighting) for d in seen)
     assert all(d.range > 0 and d.width > 0 for d in seen)
     assert r.trace[-1]["note"].startswith("appearance ")
+
+
+class MarkAndClear(Behaviour):
+    """Reports an obstacle ahead, then sees through it: the memory forgets it."""
+
+    process = "Detect"
+    events = ("obst", "sensor_failure")
+    memory: ClassVar[list[list[tuple[float, float]]]] = []
+
+    def step(self, obs: Observation, dt: float) -> Step:
+        MarkAndClear.memory.append(list(obs.obstacles))
+        x, y, _ = obs.odom
+        if len(MarkAndClear.memory) == 1:
+            return Step(events=["obst"], obstacles=[(x + 1.0, y)])
+        if len(MarkAndClear.memory) == 3:
+            return Step(free=[(x, y, 0.0, 0.3, 3.0)])
+        return Step()
+
+
+def test_a_python_detect_clears_the_obstacle_memory_with_free_cones() -> None:
+    MarkAndClear.memory = []
+    r = run(
+        tdlkit.parse("T := Init ; (Wait(2) # Detect);"),
+        world="grasp-lab",
+        platform="labmate",
+        seed=1,
+        behaviours=[MarkAndClear],
+        max_time=10,
+    )
+    assert r.status == "success", r.trace
+    seen = MarkAndClear.memory
+    assert len(seen) > 4
+    assert seen[0] == [] and len(seen[1]) == 1 and len(seen[2]) == 1
+    assert seen[3] == [], seen[3]

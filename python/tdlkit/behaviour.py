@@ -139,6 +139,10 @@ class Step:
     odometry_reset: tuple[float, float, float] | None = None
     """A corrected pose ``(x, y, θ)`` the odometry is reset to (what Localize does after
     sighting a landmark); the obstacle memory moves with it."""
+    free: list[tuple[float, float, float, float, float]] = field(default_factory=list)
+    """Cones a range sensor saw through, ``(apex x, apex y, heading, half-angle, range)``
+    (odometry frame, metres and radians): remembered obstacles inside them are forgotten
+    (what Detect does with each sonar echo)."""
 
 
 class Params:
@@ -331,6 +335,7 @@ class _Adapter:
             s.note,
             s.cause,
             s.odometry_reset,
+            [tuple(c) for c in s.free],
         )
 
     def stop(self) -> None:

@@ -237,6 +237,16 @@ impl Behaviour for PyBehaviour {
                 step.cause = cause;
                 let reset: Option<(f64, f64, f64)> = out.get_item(6)?.extract()?;
                 step.odometry_reset = reset.map(|(x, y, t)| tdlkit_sim::Pose::new(x, y, t));
+                let free: Vec<(f64, f64, f64, f64, f64)> = out.get_item(7)?.extract()?;
+                step.free = free
+                    .into_iter()
+                    .map(|(x, y, heading, half_width, range)| tdlkit_sim::FreeCone {
+                        apex: Vec2::new(x, y),
+                        heading,
+                        half_width,
+                        range,
+                    })
+                    .collect();
                 Ok(step)
             })();
             match result {
