@@ -3,13 +3,12 @@
 //! executor's `bad-parameter`; successes carry no code, and the trace's JSON has the key
 //! only where there is one (so same-seed traces differ from before only by that field).
 
-use std::path::PathBuf;
+mod common;
 
-use tdlkit_exec::{run_builtin, AgentConfig, RunConfig, RunResult};
+use tdlkit_exec::{run_builtin, RunResult};
 use tdlkit_ir::vocabulary::Cause;
 use tdlkit_ir::RunStatus;
 use tdlkit_lang::{CompileOptions, Program};
-use tdlkit_sim::{platform, World};
 
 fn run(task: &str) -> RunResult {
     let program = Program::from_source(&format!("T := {task};"), "causes.tdl");
@@ -17,23 +16,8 @@ fn run(task: &str) -> RunResult {
     let compiled = program
         .compile(Some("T"), &CompileOptions::default())
         .unwrap();
-    let world = World::load(
-        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("../../python/tdlkit/data/worlds/grasp-lab.toml"),
-    )
-    .unwrap();
-    let config = RunConfig {
-        seed: 3,
-        max_time: 30.0,
-        goal: world.default_goal(),
-        agents: vec![AgentConfig {
-            name: "self".into(),
-            platform: platform("labmate").unwrap(),
-            start: world.default_start(),
-        }],
-        sample_every: 0,
-        ..RunConfig::default()
-    };
+    let world = common::world("grasp-lab.toml");
+    let config = common::one_robot(&world, "labmate", 3, 30.0);
     run_builtin(compiled, world, config).unwrap()
 }
 

@@ -4,12 +4,11 @@
 //! back to `Y`. Runs use the grasp-lab world, the Labmate and a fixed seed; the expected
 //! times follow from the executor's tick (`RunConfig::dt`).
 
-use std::path::PathBuf;
+mod common;
 
-use tdlkit_exec::{run_builtin, AgentConfig, RunConfig, RunResult};
+use tdlkit_exec::{run_builtin, RunResult};
 use tdlkit_ir::RunStatus;
 use tdlkit_lang::{CompileOptions, Program};
-use tdlkit_sim::{platform, World};
 
 fn run(task: &str, seed: u64) -> RunResult {
     let program = Program::from_source(&format!("T := {task};"), "timeout.tdl");
@@ -21,23 +20,8 @@ fn run(task: &str, seed: u64) -> RunResult {
     let compiled = program
         .compile(Some("T"), &CompileOptions::default())
         .unwrap();
-    let world = World::load(
-        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("../../python/tdlkit/data/worlds/grasp-lab.toml"),
-    )
-    .unwrap();
-    let config = RunConfig {
-        seed,
-        max_time: 60.0,
-        goal: world.default_goal(),
-        agents: vec![AgentConfig {
-            name: "self".into(),
-            platform: platform("labmate").unwrap(),
-            start: world.default_start(),
-        }],
-        sample_every: 0,
-        ..RunConfig::default()
-    };
+    let world = common::world("grasp-lab.toml");
+    let config = common::one_robot(&world, "labmate", seed, 60.0);
     run_builtin(compiled, world, config).unwrap()
 }
 

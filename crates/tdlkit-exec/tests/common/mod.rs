@@ -30,3 +30,33 @@ pub fn supervise_with_limit(
     p.compile_task(task, &opts, Form::Hybrid)
         .map(Supervisor::from_task)
 }
+
+/// A shipped world (`python/tdlkit/data/worlds/<name>`).
+pub fn world(name: &str) -> tdlkit_sim::World {
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../python/tdlkit/data/worlds")
+        .join(name);
+    tdlkit_sim::World::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// A run of one robot (`self`) on `platform` at the world's start, to its default goal,
+/// without samples (the setting most executor tests share).
+pub fn one_robot(
+    world: &tdlkit_sim::World,
+    platform: &str,
+    seed: u64,
+    max_time: f64,
+) -> tdlkit_exec::RunConfig {
+    tdlkit_exec::RunConfig {
+        seed,
+        max_time,
+        goal: world.default_goal(),
+        agents: vec![tdlkit_exec::AgentConfig {
+            name: "self".into(),
+            platform: tdlkit_sim::platform(platform).unwrap(),
+            start: world.default_start(),
+        }],
+        sample_every: 0,
+        ..tdlkit_exec::RunConfig::default()
+    }
+}
