@@ -57,8 +57,7 @@ def world_path(world: str | os.PathLike[str]) -> Path:
 def world_geometry(world: str | os.PathLike[str]) -> dict[str, Any]:
     """The geometry of a world (walls, doors, obstacles, starts, goals, bounds) and its
     ``default_goal`` (the goal a run drives to when none is given, or None)."""
-    geometry: dict[str, Any] = json.loads(_core.world_geometry(str(world_path(world))))
-    return geometry
+    return _core.world_geometry(str(world_path(world)))
 
 
 def platforms() -> dict[str, dict[str, Any]]:

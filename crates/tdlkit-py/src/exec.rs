@@ -468,9 +468,9 @@ pub(crate) fn check_profile(py: Python<'_>, path: &str) -> PyResult<String> {
         })
 }
 
-/// The geometry of a world file as JSON, for figures and logs.
+/// The geometry of a world file (walls, doors, obstacles, starts, goals, bounds, default goal), as Python objects, for figures and logs.
 #[pyfunction]
-pub(crate) fn world_geometry(py: Python<'_>, path: &str) -> PyResult<String> {
+pub(crate) fn world_geometry(py: Python<'_>, path: &str) -> PyResult<PyObject> {
     let w = load_world(py, path)?;
     let walls: Vec<serde_json::Value> = w
         .walls()
@@ -533,7 +533,9 @@ pub(crate) fn world_geometry(py: Python<'_>, path: &str) -> PyResult<String> {
         // The goal a run drives to when none is given: the simulator's rule, one home.
         "default_goal": w.default_goal().map(|g| [g.x, g.y]),
     });
-    Ok(out.to_string())
+    pythonize::pythonize(py, &out)
+        .map(|o| o.unbind())
+        .map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
