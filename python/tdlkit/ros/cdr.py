@@ -215,8 +215,7 @@ _SCHEMA: dict[type, tuple[_Kind, ...]] = {
 }
 
 MESSAGE_TYPES: dict[str, type] = {
-    c.ROS_TYPE: c
-    for c in (Twist, Odometry, LaserScan, Range, Bool, String)  # type: ignore[attr-defined]
+    c.ROS_TYPE: c for c in (Twist, Odometry, LaserScan, Range, Bool, String)
 }
 """The top-level message types, by ROS name."""
 
