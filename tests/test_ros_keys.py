@@ -53,7 +53,7 @@ def test_rmw_zenoh_key() -> None:
     assert keys.rmw_zenoh_key(7, "bot1", "odom", "nav_msgs/msg/Odometry").startswith(
         "7/bot1/odom/nav_msgs::msg::dds_::Odometry_/RIHS01_"
     )
-    with pytest.raises(keys.KeyError_, match="0..232"):
+    with pytest.raises(keys.KeyError_, match=r"0\.\.232"):
         keys.rmw_zenoh_key(233, "", "odom", "nav_msgs/msg/Odometry")
 
 

@@ -72,18 +72,61 @@ def _platform_check(prog: lang.Program, platform: str) -> _core.PlatformCheck:
     return _core.check_platform(prog._inner, platform)
 
 
+def _robot_description(path: str) -> Any:
+    """The robot description in ``path``, or exit 2 with its ``file:line:col`` error."""
+    from tdlkit.ros.description import load
+
+    try:
+        return load(path)
+    except TdlkitError as exc:
+        _fail(str(exc), 2)
+
+
+@main.group()
+def robot() -> None:
+    """Robot description files (docs/robots.md)."""
+
+
+@robot.command("describe")
+@click.option(
+    "--platform",
+    required=True,
+    type=click.Choice(["labmate", "robuter"]),
+    help="A built-in platform.",
+)
+def robot_describe(platform: str) -> None:
+    """Print a built-in platform as a robot description file."""
+    from tdlkit.ros.description import describe
+
+    click.echo(describe(platform), nl=False)
+
+
 @main.command()
 @click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False))
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text")
 @click.option("--platform", default=None, help="Also check that every behaviour can run on it.")
-def check(files: tuple[str, ...], fmt: str, platform: str | None) -> None:
+@click.option(
+    "--robot",
+    "robot_file",
+    default=None,
+    type=click.Path(dir_okay=False),
+    help="Also check against the capabilities of this robot description (docs/robots.md).",
+)
+def check(files: tuple[str, ...], fmt: str, platform: str | None, robot_file: str | None) -> None:
     """Check TDL files: exit 0 if clean (warnings allowed), 1 on errors."""
+    if platform and robot_file:
+        _fail("give --platform or --robot, not both", 2)
+    robot = _robot_description(robot_file) if robot_file else None
     failed = False
     report: list[dict[str, object]] = []
     for path in files:
         prog = _load(path)
         failed |= prog.has_errors
-        check = _platform_check(prog, platform) if platform and not prog.has_errors else None
+        check = None
+        if not prog.has_errors and platform:
+            check = _platform_check(prog, platform)
+        elif not prog.has_errors and robot is not None:
+            check = _core.check_capabilities(prog._inner, robot.name, robot.capabilities)
         extra: list[dict[str, object]] = json.loads(check.diagnostics_json()) if check else []
         failed |= bool(extra)
         if fmt == "json":

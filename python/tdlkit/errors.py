@@ -85,6 +85,11 @@ class WorldError(TdlkitError, ValueError):
     """A world file cannot be read or is malformed (with its line and field)."""
 
 
+class RobotDescriptionError(TdlkitError, ValueError):
+    """A robot description file (``tdl check --robot``) that cannot be read: ``str(exc)`` is
+    ``path:line:col: field: reason``."""
+
+
 class BehaviorTreeError(TdlkitError, ValueError):
     """A BehaviorTree.CPP tree file cannot be imported (or a task exported): malformed or
     hostile XML, an unknown node, a cycle of SubTrees, a node TDL has no exact counterpart

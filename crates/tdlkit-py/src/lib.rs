@@ -13,6 +13,7 @@ mod behaviour;
 mod errors;
 mod exec;
 mod lang;
+mod robot;
 mod task;
 mod verify;
 mod vocab;
@@ -493,5 +494,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     task::register(m)?;
     verify::register(m)?;
     vocab::register(m)?;
+    robot::register(m)?;
     Ok(())
 }

@@ -140,6 +140,13 @@ pub struct PyPlatformCheck {
     map: tdlkit_lang::SourceMap,
 }
 
+impl PyPlatformCheck {
+    /// The findings of a check over the program whose sources are `map`.
+    pub(crate) fn new(diagnostics: Vec<Diagnostic>, map: tdlkit_lang::SourceMap) -> Self {
+        Self { diagnostics, map }
+    }
+}
+
 #[pymethods]
 impl PyPlatformCheck {
     /// The findings as JSON, in the shape of `Program.diagnostics_json`.

@@ -305,9 +305,8 @@ class _Reader:
 
     def _take(self, n: int, what: str) -> int:
         if n > len(self.buf) - self.pos:
-            raise CdrError(
-                f"{what} at byte {self.pos} needs {n} bytes, {max(len(self.buf) - self.pos, 0)} left"
-            )
+            left = max(len(self.buf) - self.pos, 0)
+            raise CdrError(f"{what} at byte {self.pos} needs {n} bytes, {left} left")
         start = self.pos
         self.pos += n
         return start
