@@ -72,14 +72,18 @@ class Publisher(Generic[M]):
             self._token = transport._session.liveliness().declare_token(token)
 
     def put(self, msg: M) -> None:
-        """Publish ``msg`` (CDR; with rmw_zenoh's attachment under that convention)."""
+        """Publish ``msg`` (CDR; with rmw_zenoh's attachment under that convention). A
+        closed session is a :class:`TransportError`."""
         payload = cdr.encode(msg)
-        if not self.gid:
-            self._pub.put(payload)
-            return
-        self._seq += 1
-        att = keys.Attachment(self._seq, time.time_ns(), self.gid)
-        self._pub.put(payload, attachment=att.encode())
+        try:
+            if not self.gid:
+                self._pub.put(payload)
+                return
+            self._seq += 1
+            att = keys.Attachment(self._seq, time.time_ns(), self.gid)
+            self._pub.put(payload, attachment=att.encode())
+        except zenoh.ZError as exc:
+            raise TransportError(f"cannot publish on {self.key}: {exc}") from None
 
     def close(self) -> None:
         if self._token is not None:
