@@ -221,6 +221,13 @@ MESSAGE_TYPES: dict[str, type] = {
 
 M = TypeVar("M")
 
+# Each class's fields as (kind, attribute name), computed once: dataclasses.fields() on
+# every message was most of a decode's time.
+_PLAN: dict[type, tuple[tuple[_Kind, str], ...]] = {
+    cls: tuple(zip(kinds, (f.name for f in fields(cls)), strict=True))
+    for cls, kinds in _SCHEMA.items()
+}
+
 
 def encode(msg: object) -> bytes:
     """The CDR bytes (with the encapsulation header) of ``msg``. A value out of its field's
@@ -260,8 +267,8 @@ def _pad(out: bytearray, size: int) -> None:
 def _write(out: bytearray, cls: type, msg: object) -> None:
     if not isinstance(msg, cls):
         raise TypeError(f"expected {cls.__name__}, got {type(msg).__name__}")
-    for kind, f in zip(_SCHEMA[cls], fields(cls), strict=True):
-        _write_value(out, kind, getattr(msg, f.name))
+    for kind, name in _PLAN[cls]:
+        _write_value(out, kind, getattr(msg, name))
 
 
 def _write_value(out: bytearray, kind: _Kind, value: Any) -> None:
@@ -303,55 +310,52 @@ class _Reader:
     def _align(self, size: int) -> None:
         self.pos += -(self.pos - 4) % size
 
-    def _take(self, n: int, what: str) -> int:
+    def _take(self, n: int, cls: type, name: str, part: str = "") -> int:
         if n > len(self.buf) - self.pos:
             left = max(len(self.buf) - self.pos, 0)
+            what = f"{cls.__name__}.{name}{part}"
             raise CdrError(f"{what} at byte {self.pos} needs {n} bytes, {left} left")
         start = self.pos
         self.pos += n
         return start
 
     def read(self, cls: type) -> Any:
-        values = [
-            self._value(kind, f"{cls.__name__}.{f.name}")
-            for kind, f in zip(_SCHEMA[cls], fields(cls), strict=True)
-        ]
-        return cls(*values)
+        return cls(*[self._value(kind, cls, name) for kind, name in _PLAN[cls]])
 
-    def _count(self, what: str) -> int:
+    def _count(self, cls: type, name: str) -> int:
         self._align(4)
-        start = self._take(4, what + " length")
+        start = self._take(4, cls, name, " length")
         n: int = struct.unpack_from("<I", self.buf, start)[0]
         return n
 
-    def _value(self, kind: _Kind, what: str) -> Any:
+    def _value(self, kind: _Kind, cls: type, name: str) -> Any:
         if isinstance(kind, type):
             return self.read(kind)
         if kind == "string":
-            n = self._count(what)
+            n = self._count(cls, name)
             if n == 0:
-                raise CdrError(f"{what}: string length 0 (it counts the NUL, so it is >= 1)")
-            start = self._take(n, what)
+                raise CdrError(f"{cls.__name__}.{name}: string length 0 (it counts the NUL)")
+            start = self._take(n, cls, name)
             raw = self.buf[start : start + n]
             if raw[-1] != 0:
-                raise CdrError(f"{what}: string at byte {start} does not end with NUL")
+                raise CdrError(f"{cls.__name__}.{name}: string at {start} does not end with NUL")
             try:
                 return raw[:-1].decode("utf-8")
             except UnicodeDecodeError as exc:
-                raise CdrError(f"{what}: not UTF-8 ({exc.reason})") from None
+                raise CdrError(f"{cls.__name__}.{name}: not UTF-8 ({exc.reason})") from None
         if isinstance(kind, tuple):
             code = kind[1]
-            n = kind[2] if kind[0] == "array" else self._count(what)
+            n = kind[2] if kind[0] == "array" else self._count(cls, name)
             if n == 0:
                 return ()
             self._align(_PRIM_SIZE[code])
-            start = self._take(n * _PRIM_SIZE[code], what)
+            start = self._take(n * _PRIM_SIZE[code], cls, name)
             return struct.unpack_from(f"<{n}{code}", self.buf, start)
         self._align(_PRIM_SIZE[kind])
-        start = self._take(_PRIM_SIZE[kind], what)
+        start = self._take(_PRIM_SIZE[kind], cls, name)
         if kind == "?":
             byte = self.buf[start]
             if byte > 1:
-                raise CdrError(f"{what}: bool byte {byte} at {start} is neither 0 nor 1")
+                raise CdrError(f"{cls.__name__}.{name}: bool {byte} at {start} is neither 0 nor 1")
             return byte == 1
         return struct.unpack_from("<" + kind, self.buf, start)[0]
