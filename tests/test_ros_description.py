@@ -7,10 +7,14 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import re
 from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from tdlkit import _core
 from tdlkit.cli import main
@@ -145,3 +149,35 @@ def test_unreadable_file_and_both_flags(tmp_path: Path) -> None:
     tdl.write_text("task T = Init;\n")
     code, _, err = cli("check", str(tdl), "--robot", "x.toml", "--platform", "labmate")
     assert code == 2 and "not both" in err
+
+
+EXAMPLES = int(os.environ.get("TDLKIT_FUZZ_EXAMPLES", "60"))
+HOSTILE = ["", "-1", "0", "1e308", "nan", "inf", '"x"', "[]", "{}", "true", "[[sonar]]", "\x00"]
+
+
+@st.composite
+def mutated(draw: st.DrawFn) -> str:
+    text = D.describe(draw(st.sampled_from(["labmate", "robuter"])))
+    for _ in range(draw(st.integers(1, 4))):
+        i = draw(st.integers(0, len(text)))
+        kind = draw(st.sampled_from(["cut", "insert", "number", "truncate"]))
+        if kind == "cut":
+            text = text[:i] + text[i + draw(st.integers(1, 20)) :]
+        elif kind == "insert":
+            text = text[:i] + draw(st.sampled_from(HOSTILE)) + text[i:]
+        elif kind == "number":
+            text = re.sub(r"-?\d+\.?\d*(e-?\d+)?", draw(st.sampled_from(HOSTILE)), text, count=1)
+        else:
+            text = text[:i]
+    return text
+
+
+@settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(mutated())
+def test_fuzzed_descriptions_load_or_raise_the_typed_error(text: str) -> None:
+    try:
+        robot = D.loads(text, "fuzz.toml")
+    except RobotDescriptionError as exc:
+        assert re.match(r"^fuzz\.toml:\d+:\d+: ", str(exc)), str(exc)
+        return
+    assert robot.radius > 0 and "drive" in robot.capabilities
