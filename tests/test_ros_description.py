@@ -67,6 +67,16 @@ def test_describe_round_trips_to_the_platform(name: str, tmp_path: Path) -> None
     assert all(s.field_of_view == 2 * p.sonar_half_width for s in robot.sonars)
 
 
+def test_describe_out_writes_the_same_text(tmp_path: Path) -> None:
+    code, out, _ = cli("robot", "describe", "--platform", "labmate", "-o", str(tmp_path / "l.toml"))
+    assert code == 0 and out == f"wrote {tmp_path / 'l.toml'}\n"
+    assert (tmp_path / "l.toml").read_text() == D.describe("labmate")
+    code, _, err = cli(
+        "robot", "describe", "--platform", "labmate", "-o", str(tmp_path / "no/x.toml")
+    )
+    assert code == 1 and err.startswith("error: cannot write")
+
+
 def test_labmate_sonars_span_the_front_half() -> None:
     yaws = [s[2] for s in _core.platform_description("labmate").sonars]
     assert min(yaws) >= -math.pi / 2 - 1e-9 and max(yaws) <= math.pi / 2 + 1e-9

@@ -94,11 +94,20 @@ def robot() -> None:
     type=click.Choice(["labmate", "robuter"]),
     help="A built-in platform.",
 )
-def robot_describe(platform: str) -> None:
-    """Print a built-in platform as a robot description file."""
+@click.option("-o", "--out", default=None, type=click.Path(dir_okay=False), help="Write it here.")
+def robot_describe(platform: str, out: str | None) -> None:
+    """Print a built-in platform as a robot description file (or write it to --out)."""
     from tdlkit.ros.description import describe
 
-    click.echo(describe(platform), nl=False)
+    text = describe(platform)
+    if out is None:
+        click.echo(text, nl=False)
+        return
+    try:
+        Path(out).write_text(text, encoding="utf-8")
+    except OSError as exc:
+        _fail(f"cannot write {out}: {exc.strerror}")
+    click.echo(f"wrote {out}")
 
 
 @main.command()
