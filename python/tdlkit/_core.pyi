@@ -16,6 +16,7 @@ __all__ = [
     "CompiledTask",
     "Finding",
     "PlatformCheck",
+    "PlatformDescription",
     "Program",
     "Runner",
     "SynthResult",
@@ -25,6 +26,7 @@ __all__ = [
     "behaviour_requirements",
     "behaviours",
     "blocking_witness",
+    "check_capabilities",
     "check_platform",
     "check_profile",
     "coaccessible",
@@ -44,6 +46,7 @@ __all__ = [
     "language_included",
     "minimize",
     "modular_supcon",
+    "platform_description",
     "platforms",
     "product",
     "project",
@@ -327,3 +330,31 @@ def verify_task(
 def synth_task(
     program: Program, task: str | None, specs: list[str], copies: int = 3, method: str = "auto"
 ) -> SynthResult: ...
+
+@final
+class PlatformDescription:
+    @property
+    def name(self) -> str: ...
+    @property
+    def description(self) -> str: ...
+    @property
+    def radius(self) -> float: ...
+    @property
+    def max_speed(self) -> float: ...
+    @property
+    def max_turn(self) -> float: ...
+    @property
+    def sonars(self) -> list[tuple[float, float, float]]: ...
+    @property
+    def sonar_half_width(self) -> float: ...
+    @property
+    def sonar_min_range(self) -> float: ...
+    @property
+    def sonar_max_range(self) -> float: ...
+    @property
+    def capabilities(self) -> list[str]: ...
+
+def platform_description(name: str) -> PlatformDescription: ...
+def check_capabilities(
+    program: Program, robot_name: str, capabilities: list[str]
+) -> PlatformCheck: ...
