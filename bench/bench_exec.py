@@ -138,7 +138,7 @@ def time_tdl(ticks: int, repeat: int, sample_every: int, advance: bool) -> float
                 r.tick()
             elapsed = time.perf_counter() - t0
         best = min(best, elapsed)
-        done = json.loads(r.finish())
+        done = r.finish()
         assert done["summary"]["status"] == "timeout" and done["summary"]["events"] == LEAVES
         # Every tick ran (without samples the run keeps no per-tick supervisor log).
         assert abs(done["summary"]["sim_time"] - (ticks + 1) * 0.1) < 1e-3, done["summary"]

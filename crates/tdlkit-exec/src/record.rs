@@ -14,7 +14,7 @@ pub type SupervisorSample = (
     u32,
     String,
     Vec<String>,
-    Vec<String>,
+    std::sync::Arc<[String]>,
     Option<RunStatus>,
 );
 

@@ -74,7 +74,7 @@ pub struct Executor {
     /// The non-empty behaviour steps of the current tick (a buffer kept across ticks).
     outputs: Vec<(u32, Step, Option<String>)>,
     /// `(supervisor version, state, description, live instances)` logged last.
-    last_logged: Option<(u64, u32, String, Vec<String>)>,
+    last_logged: Option<(u64, u32, String, std::sync::Arc<[String]>)>,
     failure_event: Option<String>,
     /// The cause reported with `failure_event`.
     failure_cause: Option<Cause>,
@@ -737,7 +737,8 @@ impl Executor {
                     let i = &instances[a.instance as usize];
                     format!("{}:{}", i.name, i.states[a.state as usize])
                 })
-                .collect();
+                .collect::<Vec<_>>()
+                .into();
             self.last_logged = Some((version, self.sup.state().0, self.sup.describe(), live));
         }
         let status = self.sup.status().map(RunStatus::from);
