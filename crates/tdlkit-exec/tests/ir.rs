@@ -4,10 +4,12 @@
 
 use std::path::PathBuf;
 
-use tdlkit_exec::{AgentConfig, Executor, RunConfig, RunResult, Supervisor};
+mod common;
+
+use tdlkit_exec::{Executor, RunResult, Supervisor};
 use tdlkit_ir::{from_json, Arg, CompiledTask};
 use tdlkit_lang::{CompileOptions, Form, Instance, Program};
-use tdlkit_sim::{platform, Behaviour, World};
+use tdlkit_sim::Behaviour;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -64,18 +66,8 @@ fn the_json_form_is_lossless_for_every_example_task_in_both_forms() {
 }
 
 fn run(task: CompiledTask, world: &str, plat: &str, seed: u64) -> RunResult {
-    let world = World::load(root().join("python/tdlkit/data/worlds").join(world)).unwrap();
-    let config = RunConfig {
-        seed,
-        max_time: 200.0,
-        goal: world.default_goal(),
-        agents: vec![AgentConfig {
-            name: "self".into(),
-            platform: platform(plat).unwrap(),
-            start: world.default_start(),
-        }],
-        ..RunConfig::default()
-    };
+    let world = common::world(world);
+    let config = common::one_robot(&world, plat, seed, 200.0);
     let mut factory = |inst: &Instance| -> Result<Box<dyn Behaviour>, String> {
         tdlkit_sim::builtin(&inst.process).map_err(|e| e.to_string())
     };
