@@ -221,6 +221,58 @@ def split_interval(
     return (float(w_lo), float(w_hi)), (float(p_lo), float(p_hi))
 
 
+#: The paper's rate: "An average of 45-50% success was obtained with both systems" (section
+#: 4.3), each system's own average.
+PAPER_RATE = (0.45, 0.50)
+
+
+def overlapping(n: int) -> tuple[int, int]:
+    """The fewest and the most successes of ``n`` runs whose 95 % Wilson interval overlaps
+    the paper's 45-50 %."""
+    ks = [
+        k
+        for k in range(n + 1)
+        if X.wilson(k, n)[0] <= PAPER_RATE[1] and X.wilson(k, n)[1] >= PAPER_RATE[0]
+    ]
+    return ks[0], ks[-1]
+
+
+def bound_section(rows: list[dict[str, Any]]) -> str:
+    """Whether mistaken doorways can lead the causes over the groups the paper reports, at
+    the campaign's split, while each platform's rate overlaps 45-50 %. The Labmate has no
+    Servo ("Presently the Servo(door) behavior has only been implemented on the Robuter",
+    section 4.2), so none of its failures is a mistaken doorway, and at most every failure
+    of the Robuter's series 3 is one: the most failures series 3 can have under the overlap
+    bounds the mistaken doorways, the fewest the Labmate can have bounds what its causes
+    share out. Derived from the Wilson interval and the runs as drawn, not from a model."""
+    rep = reported(rows)
+    lab = [r for r in rep if r["platform"] == "labmate"]
+    s3 = only(rep, "series3")
+    occupied = sum(1 for r in lab if r["goal_occupied"])
+    _, lab_most = overlapping(len(lab))
+    s3_fewest, _ = overlapping(len(s3))
+    free = {
+        c: free_failures(lab, c) for c in {r["failure_cause"] for r in lab if r["failure_cause"]}
+    }
+    top = max(free, key=lambda c: (free[c], c))
+    k_lab, k_s3 = rate(lab)[0], rate(s3)[0]
+    return "\n".join(
+        [
+            "| group | runs | successes under the 45-50 % overlap | failures that could "
+            "succeed, under the overlap | as run |",
+            "|---|---:|---|---|---|",
+            f"| Labmate series 1-2 | {len(lab)} | at most {lab_most} "
+            f"({100 * lab_most / len(lab):.1f} %) | at least {len(lab) - lab_most - occupied} "
+            f"({occupied} goals occupied by design), none a mistaken doorway | {k_lab} "
+            f"successes; {free_failures(lab)} free failures, {free[top]} of them `{top}` |",
+            f"| Robuter series 3 | {len(s3)} | at least {s3_fewest} "
+            f"({100 * s3_fewest / len(s3):.1f} %) | at most {len(s3) - s3_fewest}, every one "
+            f"possibly a mistaken doorway | {k_s3} successes; "
+            f"{free_failures(s3, 'mistaken-doorway')} mistaken doorways |",
+        ]
+    )
+
+
 def causes(rows: list[dict[str, Any]]) -> list[tuple[str, dict[str, int], int, dict[str, Any]]]:
     """Failure causes of the runs that could succeed, most frequent first, with the count
     per series and the first run of each as its example; occupied goals apart."""
@@ -439,29 +491,10 @@ SERIES_VARIANTS: list[tuple[str, str, str, dict[str, str]]] = [
 ]
 
 
-def main(argv: list[str] | None = None) -> int:
-    global RUNS, SENSITIVITY_RUNS
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("what", choices=["all", "replay"])
-    ap.add_argument("args", nargs="*")
-    ap.add_argument("--out", default="out/hw1996")
-    ap.add_argument("--write", metavar="DOC")
-    ap.add_argument("--runs", type=int, default=RUNS, help="per series and platform")
-    ap.add_argument("--sensitivity-runs", type=int, default=SENSITIVITY_RUNS)
-    a = ap.parse_args(argv)
-    RUNS, SENSITIVITY_RUNS = a.runs, a.sensitivity_runs
-    out = Path(a.out)
-    if a.what == "replay":
-        d = replay(a.args[0], int(a.args[1]), out)
-        print(f"wrote {d}")
-        return 0
-    res: dict[str, Any] = {}
-    rows = {
-        p: campaign(p, out / p, RUNS) for p in ("paper", "improved", *ABLATIONS, *JOINT_ABLATIONS)
-    }
-    sections: dict[str, str] = {}
-    sections["paper"] = group_table(rows["paper"])
-    sections["improved"] = group_table(rows["improved"])
+def headline_sections(rows: dict[str, list[dict[str, Any]]]) -> dict[str, str]:
+    """The group tables of both presets, the pooled rates on both readings, the split
+    from which mistaken doorways lead, and the bound on it at the campaign's split."""
+    sections = {"paper": group_table(rows["paper"]), "improved": group_table(rows["improved"])}
     sections["pooled"] = "\n".join(
         [
             "| preset | labmate | robuter | both | both, feasible runs only |",
@@ -491,20 +524,19 @@ def main(argv: list[str] | None = None) -> int:
             ),
         ]
     )
-    sections["drift"] = drift_section(out, rows["paper"])
+    sections["bound"] = bound_section(rows["paper"])
+    return sections
+
+
+def cause_section(out: Path, rows: list[dict[str, Any]]) -> tuple[str, dict[str, int]]:
+    """The paper preset's causes, each with its first run replayed into docs/img."""
     img = ROOT / "docs" / "img"
-    # The campaigns' success-rate and failure-cause figures, drawn from these rows.
-    for p in ("paper", "improved"):
-        X.figures(series_for(p), X.summarise(rows[p]), rows[p], out / p)
-        shutil.copy(out / p / "success_rates.png", img / f"experiments-{p}-success.png")
-    shutil.copy(out / "paper" / "failure_causes.png", img / "experiments-paper-causes.png")
-    # Causes with example runs, replayed with their figures into docs/img.
     lines = [
         "| cause | series1 | series2 | series3 | runs | example run (replay) |",
         "|---|---:|---:|---:|---:|---|",
     ]
     examples = {}
-    for c, per, n, ex in causes(rows["paper"]):
+    for c, per, n, ex in causes(rows):
         slug = re.sub(r"[^a-z]+", "-", c.lower()).strip("-")
         d = replay("paper", int(ex["run"]), out / "examples")
         fig = img / f"hw1996-cause-{slug}.png"
@@ -516,8 +548,12 @@ def main(argv: list[str] | None = None) -> int:
             f"`python experiments/reproduce.py replay paper {ex['run']}`, "
             f"[figure](img/{fig.name}) |"
         )
-    sections["causes"] = "\n".join(lines)
-    # Figures 9, 10 and 13 from named runs of the paper campaign.
+    return "\n".join(lines), examples
+
+
+def figures_section(out: Path, rows: list[dict[str, Any]]) -> str:
+    """The paper's Figures 9, 10 and 13 from named runs of the paper campaign."""
+    img = ROOT / "docs" / "img"
     picks = {
         "figure9": ("series2", "labmate", lambda r: r["status"] == "success"),
         "figure10": (
@@ -529,9 +565,7 @@ def main(argv: list[str] | None = None) -> int:
     }
     figs = []
     for name, (series, plat, ok) in picks.items():
-        cand = [
-            r for r in rows["paper"] if r["series"] == series and r["platform"] == plat and ok(r)
-        ]
+        cand = [r for r in rows if r["series"] == series and r["platform"] == plat and ok(r)]
         if not cand:
             continue
         run = min(cand, key=lambda r: int(r["run"]))
@@ -545,8 +579,11 @@ def main(argv: list[str] | None = None) -> int:
             f"experiments/reproduce.py replay paper {run['run']}` "
             f"| ![{name}](img/hw1996-{name}.png) |"
         )
-    sections["figures"] = "\n".join(["| paper | named run | figure |", "|---|---|---|", *figs])
-    # Ablation: each repair removed in turn.
+    return "\n".join(["| paper | named run | figure |", "|---|---|---|", *figs])
+
+
+def ablation_section(rows: dict[str, list[dict[str, Any]]]) -> str:
+    """Each repair removed in turn: its cost against `improved` over the feasible runs."""
     ki, ni = rate(rows["improved"], feasible=True)
     lines = [
         "| preset | repair removed | success, feasible runs | cost in points [95 % CI] "
@@ -564,8 +601,12 @@ def main(argv: list[str] | None = None) -> int:
             f"| {p} | {what} | {pct(k, n)} | {100 * d:+.1f} [{100 * lo:+.1f}, {100 * hi:+.1f}] "
             f"| {free_goal_failures(rows[p])} |"
         )
-    sections["ablation"] = "\n".join(lines)
-    # Sensitivity of the paper rate.
+    return "\n".join(lines)
+
+
+def sensitivity_section(out: Path) -> str:
+    """The pooled paper rate with each profile parameter (SENSITIVITY) and series draw
+    (SERIES_VARIANTS) changed in turn, against hw1996 as shipped, at SENSITIVITY_RUNS."""
     base = campaign("paper", out / "sens-base", SENSITIVITY_RUNS)
     kb, nb = rate(base)
     lines = [
@@ -576,18 +617,20 @@ def main(argv: list[str] | None = None) -> int:
         + " | ".join(pct(*rate(only(base, x))) for x in SERIES)
         + " |",
     ]
+
+    def row(name: str, change: str, k: int, n: int, per: str) -> str:
+        d, lo, hi = newcombe(k, n, kb, nb)
+        return (
+            f"| {name} | {change} | {pct(k, n)} "
+            f"| {100 * d:+.1f} [{100 * lo:+.1f}, {100 * hi:+.1f}] | {per} |"
+        )
+
     for name, change, edit in SENSITIVITY:
         slug = re.sub(r"[^a-z0-9]+", "-", name.lower()).strip("-")
         prof = write_profile(out / "profiles", slug, edit)
         rs = campaign("paper", out / f"sens-{slug}", SENSITIVITY_RUNS, str(prof))
-        k, n = rate(rs)
-        d, lo, hi = newcombe(k, n, kb, nb)
-        lines.append(
-            f"| {name} | {change} | {pct(k, n)} "
-            f"| {100 * d:+.1f} [{100 * lo:+.1f}, {100 * hi:+.1f}] | "
-            + " | ".join(pct(*rate(only(rs, x))) for x in SERIES)
-            + " |"
-        )
+        per = " | ".join(pct(*rate(only(rs, x))) for x in SERIES)
+        lines.append(row(name, change, *rate(rs), per))
     for name, change, series, edits in SERIES_VARIANTS:
         slug = re.sub(r"[^a-z0-9]+", "-", name.lower()).strip("-")
         v = X.load_series(series_variant(out / "series", series, slug, edits))
@@ -603,16 +646,43 @@ def main(argv: list[str] | None = None) -> int:
         )
         rv = only(X._read_rows(out / f"sens-{slug}" / "results.csv"), series)
         pooled = [r for r in base if r["series"] != series] + rv
-        k, n = rate(pooled)
-        d, lo, hi = newcombe(k, n, kb, nb)
         per = " | ".join(pct(*rate(rv if x == series else only(base, x))) for x in SERIES)
-        lines.append(
-            f"| {name} | {change} | {pct(k, n)} "
-            f"| {100 * d:+.1f} [{100 * lo:+.1f}, {100 * hi:+.1f}] | {per} |"
-        )
-    sections["sensitivity"] = "\n".join(lines)
-    res["sections"] = sections
-    res["examples"] = examples
+        lines.append(row(name, change, *rate(pooled), per))
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    global RUNS, SENSITIVITY_RUNS
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("what", choices=["all", "replay"])
+    ap.add_argument("args", nargs="*")
+    ap.add_argument("--out", default="out/hw1996")
+    ap.add_argument("--write", metavar="DOC")
+    ap.add_argument("--runs", type=int, default=RUNS, help="per series and platform")
+    ap.add_argument("--sensitivity-runs", type=int, default=SENSITIVITY_RUNS)
+    a = ap.parse_args(argv)
+    RUNS, SENSITIVITY_RUNS = a.runs, a.sensitivity_runs
+    out = Path(a.out)
+    if a.what == "replay":
+        d = replay(a.args[0], int(a.args[1]), out)
+        print(f"wrote {d}")
+        return 0
+    rows = {
+        p: campaign(p, out / p, RUNS) for p in ("paper", "improved", *ABLATIONS, *JOINT_ABLATIONS)
+    }
+    sections = headline_sections(rows)
+    sections["drift"] = drift_section(out, rows["paper"])
+    img = ROOT / "docs" / "img"
+    # The campaigns' success-rate and failure-cause figures, drawn from these rows.
+    for p in ("paper", "improved"):
+        X.figures(series_for(p), X.summarise(rows[p]), rows[p], out / p)
+        shutil.copy(out / p / "success_rates.png", img / f"experiments-{p}-success.png")
+    shutil.copy(out / "paper" / "failure_causes.png", img / "experiments-paper-causes.png")
+    sections["causes"], examples = cause_section(out, rows["paper"])
+    sections["figures"] = figures_section(out, rows["paper"])
+    sections["ablation"] = ablation_section(rows)
+    sections["sensitivity"] = sensitivity_section(out)
+    res = {"sections": sections, "examples": examples}
     (out / "report.json").write_text(json.dumps(res, indent=2), encoding="utf-8")
     for name, text in sections.items():
         print(f"\n## {name}\n{text}")

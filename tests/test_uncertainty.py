@@ -191,3 +191,37 @@ def test_the_exact_odometry_profile_errs_in_nothing(tmp_path: Path) -> None:
         sim.step(0.1)
     (x, y, th), (tx, ty, tth) = sim.sense(r)[1], sim.true_pose(r)
     assert math.hypot(x - tx, y - ty) > 0.01 and abs(th - tth) > 0.01
+
+
+def test_the_bound_on_the_cause_order_is_the_wilson_overlap_at_the_runs_as_drawn(
+    unc: ModuleType,
+) -> None:
+    import reproduce as R
+
+    from tdlkit.experiment import wilson
+
+    def overlaps(k: int, n: int) -> bool:
+        lo, hi = wilson(k, n)
+        return lo <= 0.50 and hi >= 0.45
+
+    # The bounds are tight: one success more (fewer) leaves the paper's 45-50 %.
+    for n in (20, 200, 400):
+        fewest, most = R.overlapping(n)
+        assert overlaps(fewest, n) and overlaps(most, n)
+        assert not overlaps(fewest - 1, n) and not overlaps(most + 1, n)
+        assert fewest / n < 0.45 and most / n > 0.50
+    # 20 Labmate runs, 2 goals occupied, 4 successes; 20 series-3 runs, 9 successes.
+    lab = [_row("series1", "labmate", "collision")] * 10 + [_row("series1", "labmate")] * 4
+    lab += [_row("series2", "labmate", "stuck")] * 4
+    lab += [{**_row("series2", "labmate", "goal-in-obstacle"), "goal_occupied": True}] * 2
+    s3 = [_row("series3", "robuter", "mistaken-doorway")] * 11 + [_row("series3", "robuter")] * 9
+    # The Robuter's series 1-2 are not among the reported groups and change nothing.
+    other = [_row("series1", "robuter", "collision")] * 30
+    table = R.bound_section(lab + s3 + other).splitlines()
+    _, lab_most = R.overlapping(20)
+    s3_fewest, _ = R.overlapping(20)
+    assert f"at most {lab_most} " in table[2]
+    assert f"at least {20 - lab_most - 2} (2 goals occupied by design)" in table[2]
+    assert "4 successes; 14 free failures, 10 of them `collision`" in table[2]
+    assert f"at least {s3_fewest} " in table[3] and f"at most {20 - s3_fewest}," in table[3]
+    assert "9 successes; 11 mistaken doorways" in table[3]
