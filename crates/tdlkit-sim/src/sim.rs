@@ -15,12 +15,13 @@
 //! A step is `O(r · m · (s + c))` for `r` robots, `m` substeps each and `s` segments plus
 //! `c` circles in the scene.
 
-use std::collections::VecDeque;
-
 use crate::geom::{wrap_angle, Circle, Pose, Vec2};
 use crate::platform::Platform;
 use crate::rng::{stream, Pcg32};
-use crate::sensors::{self, DoorSighting, GroundCell, LandmarkSighting, Scene, SonarReading};
+use crate::sensors::{
+    self, DoorSighting, GroundCell, LandmarkSighting, PendingFrame, Scene, SonarReading,
+    StereoWorkstation,
+};
 use crate::world::{GCircle, Geometry, Owner, World};
 
 /// A robot's index in its [`Sim`].
@@ -121,21 +122,8 @@ pub struct Robot {
     sonar_group: usize,
     /// The range scale of the temperature error this robot drew.
     sonar_scale: f64,
-    /// Time the next stereo frame is due (with a stereo `period`).
-    stereo_next: f64,
-    /// Frames captured and not yet delivered (with a stereo `latency`), oldest first.
-    stereo_pending: VecDeque<PendingFrame>,
-}
-
-/// A stereo frame in the workstation: captured, its cells not yet delivered.
-#[derive(Clone, Debug)]
-struct PendingFrame {
-    /// When its cells are delivered.
-    due: f64,
-    /// The odometry when the images were grabbed.
-    odom: Pose,
-    /// Its cells, robot frame at capture.
-    cells: Vec<GroundCell>,
+    /// The stereo's frame schedule and the frames not yet delivered.
+    stereo: StereoWorkstation,
 }
 
 impl Robot {
@@ -356,8 +344,7 @@ impl Sim {
             sonar_next: f64::NEG_INFINITY,
             sonar_group: 0,
             sonar_scale,
-            stereo_next: f64::NEG_INFINITY,
-            stereo_pending: VecDeque::new(),
+            stereo: StereoWorkstation::new(),
         });
         self.rebuild_dynamic();
         let id = RobotId(i as u32);
@@ -748,27 +735,17 @@ impl Sim {
         let pose = r.pose;
         let scene = self.scene_for(i);
         let faulty = r.faults.sensors;
-        // A frame when one is due (always without a period); the next is due a period
-        // after this one was, so frames keep their rate whatever the tick.
-        let (captured, stereo_next) = match &r.platform.stereo {
-            Some(cfg) if !faulty && self.time >= r.stereo_next - 1e-9 => {
-                let next = if cfg.period > 0.0 {
-                    let mut next = r.stereo_next.max(self.time - cfg.period);
-                    while next <= self.time + 1e-9 {
-                        next += cfg.period;
-                    }
-                    next
-                } else {
-                    f64::NEG_INFINITY
-                };
+        // A frame when the workstation is ready for one (always without a period).
+        let grabbed = match &r.platform.stereo {
+            Some(cfg) if !faulty => r.stereo.due(self.time, cfg).map(|next| {
                 let frame = PendingFrame {
                     due: self.time + cfg.latency,
                     odom: r.odom,
                     cells: sensors::stereo_frame(&scene, &pose, cfg, &mut rs),
                 };
-                (Some(frame), next)
-            }
-            _ => (None, r.stereo_next),
+                (next, frame)
+            }),
+            _ => None,
         };
         let doors = match &r.platform.door_detector {
             Some(cfg) => sensors::door_frame(&scene, &self.world, &pose, cfg, &mut rd),
@@ -780,18 +757,19 @@ impl Sim {
         };
         let time = self.time;
         let r = &mut self.robots[i];
-        r.stereo_next = stereo_next;
         r.rng_stereo = rs;
         r.rng_door = rd;
         r.rng_landmark = rl;
-        r.stereo_pending.extend(captured);
+        if let Some((next, frame)) = grabbed {
+            r.stereo.grab(next, frame);
+        }
         let stereo = if faulty {
             // A failed sensor's frames in the workstation are lost with it.
-            r.stereo_pending.clear();
+            r.stereo.clear();
             None
         } else {
             let compensate = r.platform.stereo.as_ref().is_some_and(|s| s.compensate);
-            take_delivered(&mut r.stereo_pending, time, compensate.then_some(&r.odom))
+            r.stereo.deliver(time, compensate.then_some(&r.odom))
         };
         let stereo_fresh = stereo.is_some();
         let stereo = stereo.unwrap_or_default();
@@ -821,34 +799,6 @@ impl Sim {
         .clearance(p)
             >= radius
     }
-}
-
-/// The cells of the newest pending frame that is due by `time` (older due frames are
-/// dropped: a detector reports its latest frame), moved from the robot frame at capture
-/// into the one at `odom` by the odometry between the two; left in the frame of capture
-/// without `odom` (no motion compensation). `None` when none is due.
-fn take_delivered(
-    pending: &mut VecDeque<PendingFrame>,
-    time: f64,
-    odom: Option<&Pose>,
-) -> Option<Vec<GroundCell>> {
-    let mut delivered = None;
-    while pending.front().is_some_and(|f| f.due <= time + 1e-9) {
-        delivered = pending.pop_front();
-    }
-    let frame = delivered?;
-    let Some(odom) = odom.filter(|&o| *o != frame.odom) else {
-        return Some(frame.cells);
-    };
-    Some(
-        frame
-            .cells
-            .into_iter()
-            .map(|c| GroundCell {
-                local: odom.to_local(frame.odom.to_world(c.local)),
-            })
-            .collect(),
-    )
 }
 
 const CONTACT_EPS: f64 = 0.005;

@@ -1,6 +1,7 @@
-//! Sensor models: sonar cones (module `sonar`), the stereo ground-plane detector, the door
-//! detector and the landmark camera. Each takes the scene, the sensor's true pose, its
-//! configuration and its own random stream, and returns readings in the robot frame.
+//! Sensor models: sonar cones (module `sonar`), the stereo ground-plane detector (its frame
+//! schedule and latency in module `workstation`), the door detector and the landmark
+//! camera. Each takes the scene, the sensor's true pose, its configuration and its own
+//! random stream, and returns readings in the robot frame.
 //!
 //! # Complexity
 //!
@@ -15,6 +16,8 @@ use crate::world::{DoorKind, GCircle, GSeg, Geometry, Owner, World};
 
 mod sonar;
 pub(crate) use sonar::{sonar_scan, RingScan};
+mod workstation;
+pub(crate) use workstation::{PendingFrame, StereoWorkstation};
 
 /// One sonar reading.
 #[derive(Clone, Copy, Debug, PartialEq)]
