@@ -226,14 +226,16 @@ def split_interval(
 PAPER_RATE = (0.45, 0.50)
 
 
+def overlaps(k: int, n: int) -> bool:
+    """Whether the 95 % Wilson interval of ``k`` successes in ``n`` runs overlaps the
+    paper's 45-50 %."""
+    lo, hi = X.wilson(k, n)
+    return lo <= PAPER_RATE[1] and hi >= PAPER_RATE[0]
+
+
 def overlapping(n: int) -> tuple[int, int]:
-    """The fewest and the most successes of ``n`` runs whose 95 % Wilson interval overlaps
-    the paper's 45-50 %."""
-    ks = [
-        k
-        for k in range(n + 1)
-        if X.wilson(k, n)[0] <= PAPER_RATE[1] and X.wilson(k, n)[1] >= PAPER_RATE[0]
-    ]
+    """The fewest and the most successes of ``n`` runs for which ``overlaps`` holds."""
+    ks = [k for k in range(n + 1) if overlaps(k, n)]
     return ks[0], ks[-1]
 
 

@@ -50,8 +50,6 @@ from tdlkit import experiment as X
 
 SETS = 64
 RUNS = 100
-#: The paper's "an average of 45-50 % success".
-PAPER = (0.45, 0.50)
 
 
 @dataclass(frozen=True)
@@ -263,11 +261,6 @@ def run_set(out: Path, k: int, theta: dict[str, float], runs: int) -> list[dict[
     return X._read_rows(d / "results.csv")
 
 
-def overlaps(k: int, n: int) -> bool:
-    lo, hi = X.wilson(k, n)
-    return lo <= PAPER[1] and hi >= PAPER[0]
-
-
 def fit(thetas: list[dict[str, float]], y: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     """OLS of ``y`` on the parameters scaled to [0, 1]: (coefficients, their standard
     errors, R²), intercept first."""
@@ -302,10 +295,10 @@ def set_stats(rs: list[dict[str, Any]]) -> list[dict[str, Any]]:
         sub = pick(rs)
         k, n = R.rate(sub)
         md, col = R.leading(sub)
-        inside = overlaps(k, n)
+        inside = R.overlaps(k, n)
         # "45-50 % success was obtained with both systems": each platform's own rate.
         each = all(
-            overlaps(*R.rate([r for r in sub if r["platform"] == p]))
+            R.overlaps(*R.rate([r for r in sub if r["platform"] == p]))
             for p in ("labmate", "robuter")
         )
         out.append(
@@ -382,7 +375,7 @@ def report(thetas: list[dict[str, float]], rows: list[list[dict[str, Any]]]) -> 
         tail = "none | — | — | no"
         if sp:
             lo, hi = sorted((sp[1], sp[2]))
-            ok = lo <= 100 * PAPER[1] and hi >= 100 * PAPER[0]
+            ok = lo <= 100 * R.PAPER_RATE[1] and hi >= 100 * R.PAPER_RATE[0]
             tail = f"{100 * sp[0]:.0f} % | {sp[1]:.1f} % | {sp[2]:.1f} % | {'yes' if ok else 'no'}"
         lines.append(
             f"| {k} | {t['false_patch']:.3f} | {t['door_fp']:.2f} | {R.pct(*R.rate(lab))} "

@@ -173,24 +173,25 @@ def test_the_exact_odometry_profile_errs_in_nothing(tmp_path: Path) -> None:
         for k, v in shipped.items()
         if k != "odometry"
     }
-    for plat in ("labmate", "robuter"):
-        sim = _core.Simulation(str(world_path("grasp-lab")), 3, str(p))
+
+    def odometry_error(profile: Path, plat: str) -> tuple[float, float]:
+        """Position and heading error of the odometry after an S-bend of 2.4 m."""
+        sim = _core.Simulation(str(world_path("grasp-lab")), 3, str(profile))
         r = sim.add_robot("A", plat, (0.0, -4.0, 1.0))
         for k in range(60):
             sim.command(r, 0.4, 0.5 if k < 30 else -0.3)
             sim.step(0.1)
         (x, y, th), (tx, ty, tth) = sim.sense(r)[1], sim.true_pose(r)
+        return math.hypot(x - tx, y - ty), abs(th - tth)
+
+    for plat in ("labmate", "robuter"):
         # No error term: the heading is exact, the position differs by the integration
         # scheme alone (0.14 mm over these 2.4 m).
-        assert abs(th - tth) < 1e-9 and math.hypot(x - tx, y - ty) < 1e-3, plat
+        d, dth = odometry_error(p, plat)
+        assert dth < 1e-9 and d < 1e-3, plat
     # And the shipped profile's odometry does drift on the same path.
-    sim = _core.Simulation(str(world_path("grasp-lab")), 3, str(R.PROFILE))
-    r = sim.add_robot("A", "labmate", (0.0, -4.0, 1.0))
-    for k in range(60):
-        sim.command(r, 0.4, 0.5 if k < 30 else -0.3)
-        sim.step(0.1)
-    (x, y, th), (tx, ty, tth) = sim.sense(r)[1], sim.true_pose(r)
-    assert math.hypot(x - tx, y - ty) > 0.01 and abs(th - tth) > 0.01
+    d, dth = odometry_error(R.PROFILE, "labmate")
+    assert d > 0.01 and dth > 0.01
 
 
 def test_the_bound_on_the_cause_order_is_the_wilson_overlap_at_the_runs_as_drawn(
